@@ -7,8 +7,8 @@ from typing import Any, Callable
 import numpy as np
 import scipy.linalg
 
-from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_STEP_SIG, JIT_ENABLED, Layout, carray, cfunc,
-                            compiled, njit)
+from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_STEP_SIG, JIT_ENABLED, OUTPUT_SIG, STEP_SIG,
+                            Layout, carray, cfunc, compiled, njit)
 from slidingmode.validation import as_matrix, as_system, as_vector
 
 __all__ = ["Plant", "LTIPlant", "CallablePlant", "BlockPlantKernel", "LTI_ZOH_LAYOUT", "NonlinearPlant", "DiscretePlant",
@@ -76,6 +76,44 @@ class BlockPlantKernel:
 LTI_ZOH_LAYOUT = Layout(scalars=("n", "m", "q", "p"), arrays=("Phi", "Gu", "Gw", "C", "D"))
 _ZN, _ZM, _ZQ, _ZP = (LTI_ZOH_LAYOUT.slot(k) for k in ("n", "m", "q", "p"))
 _ZPHI, _ZGU, _ZGW, _ZC, _ZD = (LTI_ZOH_LAYOUT.slot(k) for k in ("Phi", "Gu", "Gw", "C", "D"))
+
+
+@cfunc(STEP_SIG)
+def lti_zoh_step_cfunc(t, dt, x_ptr, u_ptr, w_ptr, p_ptr, xn_ptr):
+    """x_{k+1} = Phi x_k + Gu u_k + Gw w_k, the exact zero-order-hold step of an LTI plant
+    (parameters :data:`LTI_ZOH_LAYOUT`)."""
+    h = carray(p_ptr, (1,))
+    P = carray(p_ptr, (int(h[0]),))
+    n = int(P[_ZN]); m = int(P[_ZM]); q = int(P[_ZQ])
+    x = carray(x_ptr, (n,)); u = carray(u_ptr, (max(m, 1),)); w = carray(w_ptr, (max(q, 1),))
+    xn = carray(xn_ptr, (n,))
+    oP = int(P[_ZPHI]); oU = int(P[_ZGU]); oW = int(P[_ZGW])
+    for i in range(n):
+        acc = 0.0
+        for c in range(n):
+            acc += P[oP + i * n + c] * x[c]
+        for c in range(m):
+            acc += P[oU + i * m + c] * u[c]
+        for c in range(q):
+            acc += P[oW + i * q + c] * w[c]
+        xn[i] = acc
+
+
+@cfunc(OUTPUT_SIG)
+def lti_zoh_output_cfunc(t, x_ptr, u_ptr, p_ptr, y_ptr):
+    """y = C x + D u of an LTI plant (parameters :data:`LTI_ZOH_LAYOUT`)."""
+    h = carray(p_ptr, (1,))
+    P = carray(p_ptr, (int(h[0]),))
+    n = int(P[_ZN]); m = int(P[_ZM]); pp = int(P[_ZP])
+    x = carray(x_ptr, (n,)); u = carray(u_ptr, (max(m, 1),)); y = carray(y_ptr, (pp,))
+    oC = int(P[_ZC]); oD = int(P[_ZD])
+    for r in range(pp):
+        acc = 0.0
+        for c in range(n):
+            acc += P[oC + r * n + c] * x[c]
+        for c in range(m):
+            acc += P[oD + r * m + c] * u[c]
+        y[r] = acc
 
 
 @njit
@@ -236,14 +274,26 @@ class LTIPlant(Plant):
             self._disc[dt] = (F[:n, :n].copy(), F[:n, n:n + m].copy(), F[:n, n + m:].copy())
         return self._disc[dt]
 
+    def zoh_params(self, dt: float) -> np.ndarray:
+        """The packed parameters (:data:`LTI_ZOH_LAYOUT`) of the exact ZOH step over `dt`."""
+        Phi, Gu, Gw = self.discretize(dt)
+        return LTI_ZOH_LAYOUT.pack(n=self.n_states, m=self.n_inputs, q=self.n_disturbances,
+                                   p=self.n_outputs, Phi=Phi, Gu=Gu, Gw=Gw, C=self.C, D=self.D)
+
+    def zoh_kernel(self, dt: float) -> DiscretePlantKernel | None:
+        """The exact ZOH step over holds of `dt` as a compiled discrete plant (what
+        :func:`~slidingmode.sim.simulate` runs for ``method='exact'``)."""
+        if not JIT_ENABLED:
+            return None
+        return DiscretePlantKernel(lti_zoh_step_cfunc, lti_zoh_output_cfunc,
+                                   self.zoh_params(dt), LTI_ZOH_LAYOUT)
+
     def block_kernel(self, dt: float) -> BlockPlantKernel | None:
         """The exact ZOH step over a block of lanes (see :class:`BlockPlantKernel`)."""
         if not JIT_ENABLED:
             return None
-        Phi, Gu, Gw = self.discretize(dt)
-        p = LTI_ZOH_LAYOUT.pack(n=self.n_states, m=self.n_inputs, q=self.n_disturbances,
-                                p=self.n_outputs, Phi=Phi, Gu=Gu, Gw=Gw, C=self.C, D=self.D)
-        return BlockPlantKernel(lti_zoh_block_cfunc, lti_block_output_cfunc, p, LTI_ZOH_LAYOUT)
+        return BlockPlantKernel(lti_zoh_block_cfunc, lti_block_output_cfunc,
+                                self.zoh_params(dt), LTI_ZOH_LAYOUT)
 
     def with_x0(self, x0: Any) -> "LTIPlant":
         """A copy with another initial state."""

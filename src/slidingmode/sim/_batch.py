@@ -11,7 +11,7 @@ import numpy as np
 
 from slidingmode.control import Controller
 from slidingmode.jit import JIT_ENABLED, compiled
-from slidingmode.plants import LTI_ZOH_LAYOUT, DiscretePlant, LTIPlant, Plant
+from slidingmode.plants import DiscretePlant, LTIPlant, Plant
 from slidingmode.sim import _batch_kernels, _kernels, _lanes
 from slidingmode.sim._signals import Signal, as_sampled
 from slidingmode.sim._simulate import (control_instants, measure_mode, plant_sizes, progress,
@@ -387,10 +387,7 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
     run_coords.update(ccoords)
     if lanes_ok and parallel != "cores":
         if isinstance(plant, LTIPlant) and plant_params:
-            PHI, GU, GW, pcoords = _lti_per_run(plant, plant_params, R, dt_control, "exact")
-            PP = np.ascontiguousarray(np.stack([
-                LTI_ZOH_LAYOUT.pack(n=n, m=m, q=q, p=p, Phi=PHI[r], Gu=GU[r], Gw=GW[r],
-                                    C=plant.C, D=plant.D) for r in range(R)]))
+            PP, pcoords = _lti_per_run(plant, plant_params, R, dt_control, "exact")
         else:
             PP, pcoords = _per_run_params(np.ascontiguousarray(pb.params, float), pb.layout,
                                           plant_params, R, "plant")
@@ -403,21 +400,18 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
     ns = ck.n_s
     XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns)
     if isinstance(plant, LTIPlant):
-        PHI, GU, GW, pcoords = _lti_per_run(plant, plant_params, R, dt_control, method)
+        PP, pcoords = _lti_per_run(plant, plant_params, R, dt_control, method)
         run_coords.update(pcoords)
-        if method == "exact":
-            _batch_kernels.batch_exact(ck.step, CP, Z0, PHI, GU, GW, plant.C, plant.D, X0, W,
-                                       WG, V, VG, RF, measure_state, nv, ns, m, float(t0),
-                                       float(dt_control), N, XS, YS, US, SS, dec, RED, thr,
-                                       KBAD)
-        else:
-            PP = PHI   # for rk4 on an LTI plant, _lti_per_run returns the lti_rhs parameter rows
-            _batch_kernels.batch_plant(ck.step, CP, Z0, compiled(_kernels.lti_rhs),
-                                       compiled(_kernels.NO_STEP), False,
-                                       compiled(_kernels.lti_output), PP, X0, W, WG, V, VG, RF,
-                                       measure_state, nv, ns, m, p, float(t0),
-                                       float(dt_control), N, int(substeps), XS, YS, US, SS,
-                                       dec, RED, thr, KBAD)
+        exact = method == "exact"
+        # the exact ZOH step is the plant's own step; RK4 integrates lti_rhs
+        zk = plant.zoh_kernel(dt_control) if exact else None
+        _batch_kernels.batch_plant(
+            ck.step, CP, Z0,
+            compiled(_kernels.NO_RHS) if exact else compiled(_kernels.lti_rhs),
+            zk.step if exact else compiled(_kernels.NO_STEP), exact,
+            zk.output if exact else compiled(_kernels.lti_output), PP, X0,
+            W, WG, V, VG, RF, measure_state, nv, ns, m, p, float(t0), float(dt_control), N,
+            1 if exact else int(substeps), XS, YS, US, SS, dec, RED, thr, KBAD)
     else:
         PP, pcoords = _per_run_params(np.ascontiguousarray(pk.params, float),
                                       getattr(pk, "layout", None), plant_params, R, "plant")
@@ -486,33 +480,27 @@ def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t
 
 
 def _lti_per_run(plant: LTIPlant, plant_params, R, dt, method):
-    """Per-run (Phi, Gu, Gw) for the exact loop (one row when nothing varies), or the
-    lti_rhs parameter rows (in the first slot) for RK4."""
-    if not plant_params:
+    """The packed plant parameter rows of an LTI plant (one row when nothing varies): the
+    exact ZOH step's (:data:`~slidingmode.plants.LTI_ZOH_LAYOUT`) for ``method='exact'``,
+    lti_rhs's for RK4; and the run coordinates of the varied matrices."""
+    def row(pl: LTIPlant) -> np.ndarray:
         if method == "exact":
-            Phi, Gu, Gw = plant.discretize(dt)
-            return Phi[None], Gu[None], Gw[None], {}
-        pp = _kernels.lti_params(plant.A, plant.B, plant.C, plant.D, plant.E)
-        return np.ascontiguousarray(np.repeat(pp[None], R, axis=0)), None, None, {}
+            return pl.zoh_params(dt)
+        return _kernels.lti_params(pl.A, pl.B, pl.C, pl.D, pl.E)
+
+    if not plant_params:
+        return np.ascontiguousarray(row(plant)[None]), {}
     unknown = set(plant_params) - {"A", "B", "E"}
     if unknown:
         raise ValueError(f"an LTIPlant varies only 'A', 'B', 'E' per run; got {sorted(unknown)}.")
-    coords = {}
-    mats = []
+    rows = []
     for r in range(R):
         A = np.asarray(plant_params.get("A", [plant.A] * R)[r], float).reshape(plant.A.shape)
         B = np.asarray(plant_params.get("B", [plant.B] * R)[r], float).reshape(plant.B.shape)
         E = np.asarray(plant_params.get("E", [plant.E] * R)[r], float).reshape(plant.E.shape)
-        mats.append(LTIPlant(A, B, plant.C, plant.D, E=E))
-    for k in plant_params:
-        coords[k] = np.asarray(plant_params[k], float).reshape(R, -1)
-    if method == "exact":
-        d = [pl.discretize(dt) for pl in mats]
-        return (np.ascontiguousarray(np.stack([a for a, _, _ in d])),
-                np.ascontiguousarray(np.stack([b for _, b, _ in d])),
-                np.ascontiguousarray(np.stack([c for _, _, c in d])), coords)
-    pp = np.stack([_kernels.lti_params(pl.A, pl.B, pl.C, pl.D, pl.E) for pl in mats])
-    return np.ascontiguousarray(pp), None, None, coords
+        rows.append(row(LTIPlant(A, B, plant.C, plant.D, E=E)))
+    coords = {k: np.asarray(plant_params[k], float).reshape(R, -1) for k in plant_params}
+    return np.ascontiguousarray(np.stack(rows)), coords
 
 
 def _python_batch(plant, controller, t, X0, W, WG, V, VG, disturbance, noise, dec, thr, method,

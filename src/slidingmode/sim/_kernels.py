@@ -1,8 +1,9 @@
 """Compiled zero-order-hold simulation loops (cached on disk by numba).
 
-One loop per way of advancing the plant over a hold (exact LTI, RK4, the plant's own step);
-each records through one shared recorder, so a single run (every sample kept) and a batch
-run (streaming reducers, decimated trajectories) execute the same code. Disturbance and
+One loop, :func:`run_plant`, advances the plant over each hold by RK4 on its right-hand side
+or by its own step (an LTI plant's exact ZOH step, a discrete plant's step) and records
+through one recorder, so a single run (every sample kept) and a batch run (streaming
+reducers, decimated trajectories) execute the same code. Disturbance and
 measurement noise come from an array or from a counter-based generator evaluated in the
 loop (:func:`noise_normal`), so a batch never materialises one noise array per run.
 
@@ -23,8 +24,8 @@ if not JIT_ENABLED:   # the hash wraps around 2**64 on purpose; numpy scalars wa
     warnings.filterwarnings("ignore", message="overflow encountered", category=RuntimeWarning,
                             module=__name__)
 
-__all__ = ["run_exact", "run_plant", "NO_RHS", "NO_STEP", "lti_rhs", "lti_output", "lti_params",
-           "LTI_LAYOUT", "REDUCER_COLUMNS", "noise_normal", "noise_block", "NOISE_HEADER",
+__all__ = ["run_plant", "NO_RHS", "NO_STEP", "lti_rhs", "lti_output", "lti_params",
+           "LTI_LAYOUT", "REDUCER_COLUMNS", "NO_SAMPLE", "noise_normal", "noise_block", "NOISE_HEADER",
            "no_reference"]
 
 def no_reference(N: int = 1) -> np.ndarray:
@@ -32,6 +33,8 @@ def no_reference(N: int = 1) -> np.ndarray:
     return np.zeros((max(int(N), 1), 0))
 
 
+#: a noise sample index no instant has (the generators' "nothing drawn yet")
+NO_SAMPLE = -(2 ** 62)
 #: columns of the reducer array (one row per recorded channel: x..., y..., u...)
 REDUCER_COLUMNS = ("peak", "sum_sq", "time_above", "final")
 #: a noise generator row: [sample_time, bound, seed, sigma_0, ..., sigma_{q-1}];
@@ -88,26 +91,6 @@ def held_noise(G, j, q, c):
 
 
 @njit(inline="always")
-def _held(k, t, A, G, out, q):
-    """Write sample k (q entries) of a held signal into `out`: row k of the array A, or,
-    when the generator row G has a sample time, its band-limited white noise held at t."""
-    ts = G[0]
-    if ts > 0.0:
-        j = int(math.floor(t / ts + 1e-9))
-        for c in range(q):
-            out[c] = held_noise(G, j, q, c)
-    else:
-        for c in range(q):
-            out[c] = A[k, c]
-
-
-@njit
-def _width(A, G):
-    """Width of a held signal given as an array A (N, q) or a generator row G."""
-    return A.shape[1] if G[0] <= 0.0 else G.size - NOISE_HEADER
-
-
-@njit(inline="always")
 def _reduce(row, v, red, thr, dt):
     """Streaming reducers of one channel: peak |v|, sum of v^2, time above thr, last v."""
     a = abs(v)
@@ -119,123 +102,101 @@ def _reduce(row, v, red, thr, dt):
     red[row, 3] = v
 
 
-@njit(inline="always")
-def _sample_control(k, t, dt, x, y, u, s, ym, v, V, VG, Rf, measure_state, step, pym, pz, pc,
-                    pu, ps, X, Y, U, S, dec, red, thr):
-    """One sampling instant, shared by every loop: feed the controller y_k (or x_k) plus
-    noise, with the reference r_k (row k of `Rf`, none when it has no columns) appended,
-    then record x_k, y_k, u_k, s_k (every `dec`-th sample, dec = 0: none) and the
-    reducers (none when `red` has no rows). Returns False if x_k or u_k is not finite."""
-    n = x.size
-    p = y.size
-    nr = Rf.shape[1]
-    nm = ym.size - nr
-    _held(k, t, V, VG, v, nm)
-    if measure_state:
-        for i in range(n):
-            ym[i] = x[i] + v[i]
-    else:
-        for r in range(p):
-            ym[r] = y[r] + v[r]
-    for c in range(nr):
-        ym[nm + c] = Rf[k, c]
-    step(t, pym, pz, pc, pu, ps)
-    finite = True
-    for i in range(u.size):
-        finite = finite and np.isfinite(u[i])
-    for i in range(n):
-        finite = finite and np.isfinite(x[i])
-    if dec > 0 and k % dec == 0:
-        kk = k // dec
-        for i in range(n):
-            X[kk, i] = x[i]
-        for r in range(p):
-            Y[kk, r] = y[r]
-        for i in range(u.size):
-            U[kk, i] = u[i]
-        for i in range(S.shape[1]):
-            S[kk, i] = s[i]
-    if red.shape[0] > 0:
-        for i in range(n):
-            _reduce(i, x[i], red, thr, dt)
-        for r in range(p):
-            _reduce(n + r, y[r], red, thr, dt)
-        for i in range(u.size):
-            _reduce(n + p + i, u[i], red, thr, dt)
-    return finite
-
-
-@njit
-def _work(x0, p, nu, ns, nw, nv, nr):
-    """The loop's work vectors (x, u, s, ym, y, w, v); v has the measurement's width nv,
-    ym that plus the reference's nr, w the disturbance's nw."""
-    return (x0.copy(), np.zeros(nu), np.zeros(max(ns, 1)), np.empty(nv + nr), np.empty(p),
-            np.zeros(max(nw, 1)), np.zeros(max(nv, 1)))
-
-
-@njit
-def run_exact(step, cp, z, Phi, Gu, Gw, C, D, x0, W, WG, V, VG, Rf, measure_state, nv, ns,
-              nu, t0, dt, N, X, Y, U, S, dec, red, thr):
-    """x_{k+1} = Phi x_k + Gu u_k + Gw w_k, u_k = controller(t_k, [y_k + v_k ; r_k]).
-
-    Fills the recorder (X, Y, U, S every `dec`-th sample; `red` the reducers) and returns
-    k_bad, the first step with a non-finite state or input (recording stops there), or -1."""
-    n = x0.size
-    p = C.shape[0]
-    nw = Gw.shape[1]
-    x, u, s, ym, y, w, v = _work(x0, p, nu, ns, nw, nv, Rf.shape[1])
-    xn = np.empty(n)
-    pym = ym.ctypes; pz = z.ctypes; pc = cp.ctypes; pu = u.ctypes; ps = s.ctypes
-    for k in range(N):
-        t = t0 + k * dt
-        for r in range(p):
-            acc = 0.0
-            for c in range(n):
-                acc += C[r, c] * x[c]
-            for c in range(nu):
-                acc += D[r, c] * u[c]
-            y[r] = acc
-        if not _sample_control(k, t, dt, x, y, u, s, ym, v, V, VG, Rf, measure_state, step,
-                               pym, pz, pc, pu, ps, X, Y, U, S, dec, red, thr):
-            return k
-        _held(k, t, W, WG, w, nw)
-        for i in range(n):
-            acc = 0.0
-            for c in range(n):
-                acc += Phi[i, c] * x[c]
-            for c in range(nu):
-                acc += Gu[i, c] * u[c]
-            for c in range(nw):
-                acc += Gw[i, c] * w[c]
-            xn[i] = acc
-        for i in range(n):
-            x[i] = xn[i]
-    return -1
-
-
 @njit
 def run_plant(step, cp, z, rhs, pstep, use_step, out, pp, x0, W, WG, V, VG, Rf, measure_state,
               nv, ns, nu, p, t0, dt, N, substeps, X, Y, U, S, dec, red, thr):
-    """The loop of a plant with output kernel `out`, advanced over each hold (u and w held)
-    by classical RK4 on `rhs` with `substeps` steps, or, with `use_step`, by its own step
-    x_{k+1} = pstep(t_k, dt, x_k, u_k, w_k) (the other of rhs / pstep is a placeholder).
-    Records and returns as :func:`run_exact`."""
+    """The sampled-data loop: at each t_k the output kernel `out` gives y_k, the law `step`
+    gets [y_k + v_k ; r_k] (or the state x_k plus noise with `measure_state`) and sets u_k;
+    then the plant advances over the hold (u_k and w_k held) by classical RK4 on `rhs` with
+    `substeps` steps, or, with `use_step`, by its own step x_{k+1} = pstep(t_k, dt, x_k,
+    u_k, w_k) (an LTI plant's exact ZOH step, a discrete plant's step); the other of rhs /
+    pstep is a placeholder.
+
+    The held signals w_k (q channels) and v_k (nv channels) are rows of W / V, or, when
+    the generator row WG / VG has a sample time, its band-limited white noise (drawn again
+    only when the noise's sample index changes). Records x_k, y_k, u_k, s_k every `dec`-th
+    sample into X, Y, U, S (dec = 0: none) and the streaming reducers into `red` (none when
+    it has no rows); returns k_bad, the first step with a non-finite state or input
+    (recording stops there), or -1.
+
+    The sampling body is written out in the loop, not in an inlined helper: numba's
+    IR-level inlining of a helper this size doubles the cost of a step.
+    """
     n = x0.size
-    nw = _width(W, WG)
-    x, u, s, ym, y, w, v = _work(x0, p, nu, ns, nw, nv, Rf.shape[1])
+    nr = Rf.shape[1]
+    w_gen = WG[0] > 0.0
+    v_gen = VG[0] > 0.0
+    nw = WG.size - NOISE_HEADER if w_gen else W.shape[1]
+    x = x0.copy(); u = np.zeros(nu); s = np.zeros(max(ns, 1)); ym = np.empty(nv + nr)
+    y = np.empty(p); w = np.zeros(max(nw, 1)); v = np.zeros(max(nv, 1))
     k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n); xt = np.empty(n)
     h = dt / substeps
     # raw pointers, taken once: the buffers are reused for the whole run
     px = x.ctypes; pu = u.ctypes; pw = w.ctypes; pP = pp.ctypes; py = y.ctypes
     pxt = xt.ctypes; pk1 = k1.ctypes; pk2 = k2.ctypes; pk3 = k3.ctypes; pk4 = k4.ctypes
     pym = ym.ctypes; pz = z.ctypes; pc = cp.ctypes; ps = s.ctypes
+    has_red = red.shape[0] > 0
+    nsr = S.shape[1]
+    k_rec = 0 if dec > 0 else -1             # the next recorded step (-1: none)
+    kk = 0
+    jv = jw = NO_SAMPLE                       # the generators' current sample indices
     for k in range(N):
         t = t0 + k * dt
         out(t, px, pu, pP, py)
-        if not _sample_control(k, t, dt, x, y, u, s, ym, v, V, VG, Rf, measure_state, step,
-                               pym, pz, pc, pu, ps, X, Y, U, S, dec, red, thr):
+        # measurement: y_k (or x_k) plus v_k, then the reference r_k
+        if v_gen:
+            j = int(math.floor(t / VG[0] + 1e-9))
+            if j != jv:
+                jv = j
+                for c in range(nv):
+                    v[c] = held_noise(VG, j, nv, c)
+        else:
+            for c in range(nv):
+                v[c] = V[k, c]
+        if measure_state:
+            for i in range(n):
+                ym[i] = x[i] + v[i]
+        else:
+            for r in range(p):
+                ym[r] = y[r] + v[r]
+        for c in range(nr):
+            ym[nv + c] = Rf[k, c]
+        step(t, pym, pz, pc, pu, ps)
+        bad = 0.0                              # NaN or inf anywhere makes bad NaN
+        for i in range(nu):
+            bad += u[i] * 0.0
+        for i in range(n):
+            bad += x[i] * 0.0
+        if k == k_rec:
+            for i in range(n):
+                X[kk, i] = x[i]
+            for r in range(p):
+                Y[kk, r] = y[r]
+            for i in range(nu):
+                U[kk, i] = u[i]
+            for i in range(nsr):
+                S[kk, i] = s[i]
+            kk += 1
+            k_rec += dec
+        if has_red:
+            for i in range(n):
+                _reduce(i, x[i], red, thr, dt)
+            for r in range(p):
+                _reduce(n + r, y[r], red, thr, dt)
+            for i in range(nu):
+                _reduce(n + p + i, u[i], red, thr, dt)
+        if bad != 0.0:
             return k
-        _held(k, t, W, WG, w, nw)
+        # the disturbance w_k, held over the step
+        if w_gen:
+            j = int(math.floor(t / WG[0] + 1e-9))
+            if j != jw:
+                jw = j
+                for c in range(nw):
+                    w[c] = held_noise(WG, j, nw, c)
+        else:
+            for c in range(nw):
+                w[c] = W[k, c]
         if use_step:
             pstep(t, dt, px, pu, pw, pP, pxt)
             for i in range(n):

@@ -199,7 +199,10 @@ def simulate(plant: Plant, controller: Controller, t_final: float, dt_control: f
                          "and only a DiscretePlant can.")
 
     ck = controller.kernel()
-    if isinstance(plant, LTIPlant):
+    if isinstance(plant, LTIPlant) and method == "exact":
+        k = plant.zoh_kernel(dt_control)
+        pk = None if k is None else (k.step, k.output, k.params)
+    elif isinstance(plant, LTIPlant):
         pk = (compiled(_kernels.lti_rhs), compiled(_kernels.lti_output),
               _kernels.lti_params(plant.A, plant.B, plant.C, plant.D, plant.E))
     else:
@@ -207,7 +210,7 @@ def simulate(plant: Plant, controller: Controller, t_final: float, dt_control: f
         pk = None if k is None else (k.step if isinstance(plant, DiscretePlant) else k.rhs,
                                      k.output, np.ascontiguousarray(k.params, float))
     use_jit = (backend == "numba" or (backend == "auto" and JIT_ENABLED)) and ck is not None \
-        and (method == "exact" or pk is not None)
+        and pk is not None
     if backend == "numba" and not use_jit:
         raise ValueError("backend='numba' needs a controller and a plant with compiled kernels.")
     if backend not in ("auto", "numba", "python"):
@@ -222,21 +225,14 @@ def simulate(plant: Plant, controller: Controller, t_final: float, dt_control: f
         thr = np.full(n + p + m, np.inf)
         nv = V.shape[1]
         array_mode = np.zeros(_kernels.NOISE_HEADER)
-        if method == "exact":
-            Phi, Gu, Gw = plant.discretize(dt_control)
-            k_bad = _kernels.run_exact(ck.step, ck.params, z, Phi, Gu, Gw, plant.C, plant.D,
-                                       x_init, W, array_mode, V, array_mode, Rr, measure_state,
-                                       nv, ns, m, float(t0), float(dt_control), N, X, Y, U, S,
-                                       1, red, thr)
-        else:
-            fn, out, pp = pk
-            use_step = method == "discrete"
-            rhs = compiled(_kernels.NO_RHS) if use_step else fn
-            pstep = fn if use_step else compiled(_kernels.NO_STEP)
-            k_bad = _kernels.run_plant(ck.step, ck.params, z, rhs, pstep, use_step, out, pp,
-                                       x_init, W, array_mode, V, array_mode, Rr, measure_state,
-                                       nv, ns, m, p, float(t0), float(dt_control), N,
-                                       1 if use_step else substeps, X, Y, U, S, 1, red, thr)
+        fn, out, pp = pk
+        use_step = method in ("exact", "discrete")
+        rhs = compiled(_kernels.NO_RHS) if use_step else fn
+        pstep = fn if use_step else compiled(_kernels.NO_STEP)
+        k_bad = _kernels.run_plant(ck.step, ck.params, z, rhs, pstep, use_step, out, pp,
+                                   x_init, W, array_mode, V, array_mode, Rr, measure_state,
+                                   nv, ns, m, p, float(t0), float(dt_control), N,
+                                   1 if use_step else substeps, X, Y, U, S, 1, red, thr)
         backend_used = "numba"
         if k_bad >= 0:
             raise FloatingPointError(f"the simulation became non-finite at t = {t[k_bad]:.6g} s "
