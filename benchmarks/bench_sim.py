@@ -23,10 +23,10 @@ hundreds or thousands of evaluations. ``--naive`` also runs the python-control `
 form that calls the validated, array-general functions (``plant.rhs`` four times a step,
 ``continuous_sign``), to show the gap between the naive and the lean forms.
 
-For each peer the script prints its wall time, ``slidingmode Nx faster`` and the agreement
-(peak floor displacements within 0.5 % of slidingmode's, checked before the ratio is
-printed), and at the end the ratio against the lean python-control ``nlsys`` form and its
-goal. Run: ``make bench`` or
+For each peer the script prints its wall time (best of up to three runs while they take
+under 3 s in all), ``slidingmode Nx faster`` and the agreement (peak floor displacements
+within 0.5 % of slidingmode's, checked before the ratio is printed); at the end, the ratio
+against the lean python-control ``nlsys`` form and its goal. Run: ``make bench`` or
 ``.venv/bin/python benchmarks/bench_sim.py [--t-final 50] [--skip opensmc] [--naive]``.
 """
 from __future__ import annotations
@@ -268,7 +268,7 @@ def run_opensmc(plant, c, xg, t_final):
     zero = np.zeros(6)
     sim = Simulator(dt=DT, T=(n - 1) * DT, method="rk4")
     res = sim.run(SMCVoltage(), Structure(), ref_fn=lambda t: zero,
-                  dist_fn=lambda t: D[min(int(t * 1000.0 + 0.5), n - 1)])
+                  dist_fn=lambda t: D[min(int(t / DT + 0.5), n - 1)])
     return res["x"]
 
 
@@ -393,10 +393,15 @@ def main(argv=None) -> int:
             t_ref, peaks_ref = time_slidingmode(plant, law, xgp, Tp, args.repeat)
             name += f" [first {Tp:g} s only; slidingmode {t_ref * 1e3:.2f} ms on it]"
         try:
-            t0 = time.perf_counter(); X = fn(plant, c, xgp, Tp); dt_peer = time.perf_counter() - t0
+            times = []                    # best of up to 3 runs, while under 3 s in all
+            while len(times) < 3 and sum(times) < 3.0:
+                t0 = time.perf_counter(); X = fn(plant, c, xgp, Tp)
+                times.append(time.perf_counter() - t0)
         except ImportError as exc:
             print(f"{name}: not installed ({exc}); pip install -e '.[bench]'")
             continue
+        dt_peer = min(times)
+        name += f" [best of {len(times)}]" if len(times) > 1 else ""
         peaks = np.abs(X[:, :3]).max(axis=0)
         dev = np.max(np.abs(peaks - peaks_ref) / peaks_ref) * 100
         agree = dev <= 0.5

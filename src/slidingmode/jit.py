@@ -21,7 +21,7 @@ import numpy as np
 from numba import types
 
 __all__ = ["JIT_ENABLED", "JIT_OPTIONS", "CONTROLLER_SIG", "RHS_SIG", "OUTPUT_SIG", "STEP_SIG",
-           "BLOCK_STEP_SIG", "BLOCK_RHS_SIG", "BLOCK_OUTPUT_SIG", "BLOCK_CONTROLLER_SIG",
+           "BLOCK_STEP_SIG", "BLOCK_RHS_SIG", "BLOCK_OUTPUT_SIG", "BLOCK_CONTROLLER_SIG", "LANE_BLOCK",
            "carray", "njit", "cfunc", "compiled", "LazyCFunc", "Layout"]
 
 #: False when SLIDINGMODE_DISABLE_JIT=1 (everything then runs in Python)
@@ -49,6 +49,14 @@ BLOCK_OUTPUT_SIG = types.void(types.float64, _dp, _dp, _dp, _dp, types.int64)
 BLOCK_CONTROLLER_SIG = types.void(types.float64, _dp, _dp, _dp, _dp, _dp, types.int64)
 
 carray = nb.carray
+
+#: lanes per block of the block kernels: the simulator always calls a block kernel with
+#: exactly this many lanes (it pads a batch's last block with copies of its last run), so a
+#: kernel may size its ``carray`` views with this constant. Constant extents let the
+#: compiler prove that the rows of a block do not overlap and vectorise the lane loop
+#: without runtime alias checks. 64 lanes: a multiple of every SIMD width, and a block's
+#: state stays in L1 cache.
+LANE_BLOCK = 64
 
 #: compiler options of every kernel: cached on disk; numpy's error model (no Python
 #: ZeroDivisionError checks inside the hot loops: a division by zero gives inf/nan)

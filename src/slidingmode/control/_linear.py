@@ -10,7 +10,8 @@ import numpy as np
 
 from slidingmode.validation import as_matrix
 from slidingmode.control._base import BlockControllerKernel, KernelController
-from slidingmode.control.kernels import (LINEAR_SWITCHING_LAYOUT, linear_switching_block_cfunc,
+from slidingmode.control.kernels import (LINEAR_SWITCHING_BLOCK_STATE, LINEAR_SWITCHING_LAYOUT,
+                                         linear_switching_block_cfunc,
                                          linear_switching_cfunc, linear_switching_step)
 from slidingmode.jit import JIT_ENABLED
 from slidingmode.switching import SWITCH_CODES, check_order
@@ -100,7 +101,7 @@ class LinearSwitchingLaw(KernelController):
         if self.has_observer or not JIT_ENABLED:
             return None
         return BlockControllerKernel(control=linear_switching_block_cfunc, params=self.params,
-                                     z0=self._z0.copy(), n_s=self.n_s)
+                                     z0=np.zeros(LINEAR_SWITCHING_BLOCK_STATE), n_s=self.n_s)
 
     def limited(self, u_min: Any, u_max: Any) -> "LinearSwitchingLaw":
         """The same law with actuator limits."""

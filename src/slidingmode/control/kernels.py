@@ -7,11 +7,13 @@ Each core has the controller-core signature ``(t, y, z, p, u, s)`` of
 """
 from __future__ import annotations
 
-from slidingmode.jit import BLOCK_CONTROLLER_SIG, CONTROLLER_SIG, Layout, carray, cfunc, njit
-from slidingmode.switching.kernels import switch
+from slidingmode.jit import (BLOCK_CONTROLLER_SIG, CONTROLLER_SIG, LANE_BLOCK, Layout, carray, cfunc,
+                            njit)
+from slidingmode.switching.kernels import sign_j_from_power, sign_j_ratio, switch
 
 __all__ = ["LINEAR_SWITCHING_LAYOUT", "linear_switching_step", "linear_switching_cfunc",
-           "linear_switching_block", "linear_switching_block_cfunc"]
+           "linear_switching_block", "linear_switching_block_cfunc",
+           "LINEAR_SWITCHING_BLOCK_STATE"]
 
 #: parameters of :func:`linear_switching_step`: sizes, switching code and parameter,
 #: actuator-limit and observer flags; limits, gains, surface and the observer matrices
@@ -89,17 +91,29 @@ def linear_switching_cfunc(t, y_ptr, z_ptr, p_ptr, u_ptr, s_ptr):
     linear_switching_step(t, y, z, p, u, s)
 
 
+#: rows of the block law's state: scratch for the lane-wise sign_j power (q, r, flag)
+LINEAR_SWITCHING_BLOCK_STATE = 3
+
+
 @njit
 def linear_switching_block(t, Y, Z, P, U, S):
-    """:func:`linear_switching_step` over a block of lanes (arrays (channels, lanes)), for
-    the law without an observer; P holds each lane's packed parameters in its columns. The
-    loop over lanes is innermost, so it vectorises."""
-    L = Y.shape[1]
+    """:func:`linear_switching_step` over a block of lanes (arrays (channels,
+    :data:`~slidingmode.jit.LANE_BLOCK`)), for the law without an observer; P holds each
+    lane's packed parameters in its columns. The loop over lanes is innermost, so it
+    vectorises; with sign_j of one order j across the block, the power q^j is taken for
+    all lanes at once (Z holds the scratch rows q, r and the ratio's flag), which keeps
+    the lane loops free of the per-lane squaring loop. Same operations, same order."""
+    L = LANE_BLOCK
     nx = int(P[_NX, 0]); m = int(P[_M, 0]); ns = int(P[_NS, 0]); code = int(P[_CODE, 0])
     clip = P[_CLIP, 0] != 0.0
     oLo = int(P[_LO, 0]); oHi = int(P[_HI, 0]); oK = int(P[_K, 0]); oE = int(P[_E, 0])
     oC = int(P[_CS, 0])
     param = P[_PARAM]
+    differ = 0
+    for l in range(L):
+        differ += param[l] != param[0]
+    block_sign_j = code == 4 and differ == 0
+    Q = Z[0]; R = Z[1]; SM = Z[2]
     for r in range(ns):
         for l in range(L):
             S[r, l] = 0.0
@@ -117,8 +131,25 @@ def linear_switching_block(t, Y, Z, P, U, S):
         if code != 0:
             for r in range(ns):
                 e = P[oE + i * ns + r]
-                for l in range(L):
-                    U[i, l] += e[l] * switch(code, param[l], S[r, l])
+                if block_sign_j:
+                    for l in range(L):
+                        q, small = sign_j_ratio(S[r, l])
+                        Q[l] = q
+                        R[l] = 1.0
+                        SM[l] = 1.0 if small else 0.0
+                    n = int(param[0])
+                    while n > 0:
+                        if n & 1:
+                            for l in range(L):
+                                R[l] *= Q[l]
+                        for l in range(L):
+                            Q[l] *= Q[l]
+                        n >>= 1
+                    for l in range(L):
+                        U[i, l] += e[l] * sign_j_from_power(R[l], SM[l] != 0.0)
+                else:
+                    for l in range(L):
+                        U[i, l] += e[l] * switch(code, param[l], S[r, l])
         if clip:
             lo = P[oLo + i]; hi = P[oHi + i]
             for l in range(L):
@@ -128,8 +159,10 @@ def linear_switching_block(t, Y, Z, P, U, S):
 @cfunc(BLOCK_CONTROLLER_SIG)
 def linear_switching_block_cfunc(t, y_ptr, z_ptr, p_ptr, u_ptr, s_ptr, L):
     """The compiled form of :func:`linear_switching_block`."""
-    h = carray(p_ptr, (1, L))
-    P = carray(p_ptr, (int(h[0, 0]), L))
+    h = carray(p_ptr, (1, LANE_BLOCK))
+    P = carray(p_ptr, (int(h[0, 0]), LANE_BLOCK))
     nx = int(P[_NX, 0]); m = int(P[_M, 0]); ns = int(P[_NS, 0])
-    linear_switching_block(t, carray(y_ptr, (nx, L)), carray(z_ptr, (1, L)), P,
-                           carray(u_ptr, (m, L)), carray(s_ptr, (max(ns, 1), L)))
+    linear_switching_block(t, carray(y_ptr, (nx, LANE_BLOCK)),
+                           carray(z_ptr, (LINEAR_SWITCHING_BLOCK_STATE, LANE_BLOCK)), P,
+                           carray(u_ptr, (m, LANE_BLOCK)),
+                           carray(s_ptr, (max(ns, 1), LANE_BLOCK)))

@@ -7,8 +7,8 @@ from typing import Any, Callable
 import numpy as np
 import scipy.linalg
 
-from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_STEP_SIG, JIT_ENABLED, OUTPUT_SIG, STEP_SIG,
-                            Layout, carray, cfunc, compiled, njit)
+from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_STEP_SIG, JIT_ENABLED, LANE_BLOCK, OUTPUT_SIG,
+                            STEP_SIG, Layout, carray, cfunc, compiled, njit)
 from slidingmode.validation import as_matrix, as_system, as_vector
 
 __all__ = ["Plant", "LTIPlant", "CallablePlant", "BlockPlantKernel", "LTI_ZOH_LAYOUT", "NonlinearPlant", "DiscretePlant",
@@ -160,21 +160,23 @@ def lti_block_output(t, X, U, P, Y):
 @cfunc(BLOCK_STEP_SIG)
 def lti_zoh_block_cfunc(t, dt, x_ptr, u_ptr, w_ptr, p_ptr, xn_ptr, L):
     """The compiled form of :func:`lti_zoh_block_step`."""
-    h = carray(p_ptr, (1, L))
-    P = carray(p_ptr, (int(h[0, 0]), L))
+    h = carray(p_ptr, (1, LANE_BLOCK))
+    P = carray(p_ptr, (int(h[0, 0]), LANE_BLOCK))
     n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); q = int(P[_ZQ, 0])
-    lti_zoh_block_step(t, dt, carray(x_ptr, (n, L)), carray(u_ptr, (max(m, 1), L)),
-                       carray(w_ptr, (max(q, 1), L)), P, carray(xn_ptr, (n, L)))
+    lti_zoh_block_step(t, dt, carray(x_ptr, (n, LANE_BLOCK)),
+                       carray(u_ptr, (max(m, 1), LANE_BLOCK)),
+                       carray(w_ptr, (max(q, 1), LANE_BLOCK)), P,
+                       carray(xn_ptr, (n, LANE_BLOCK)))
 
 
 @cfunc(BLOCK_OUTPUT_SIG)
 def lti_block_output_cfunc(t, x_ptr, u_ptr, p_ptr, y_ptr, L):
     """The compiled form of :func:`lti_block_output`."""
-    h = carray(p_ptr, (1, L))
-    P = carray(p_ptr, (int(h[0, 0]), L))
+    h = carray(p_ptr, (1, LANE_BLOCK))
+    P = carray(p_ptr, (int(h[0, 0]), LANE_BLOCK))
     n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); pp = int(P[_ZP, 0])
-    lti_block_output(t, carray(x_ptr, (n, L)), carray(u_ptr, (max(m, 1), L)), P,
-                     carray(y_ptr, (pp, L)))
+    lti_block_output(t, carray(x_ptr, (n, LANE_BLOCK)), carray(u_ptr, (max(m, 1), LANE_BLOCK)),
+                     P, carray(y_ptr, (pp, LANE_BLOCK)))
 
 
 class Plant:

@@ -469,14 +469,18 @@ def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t
     # the unused one of (step, rhs) is a placeholder of the right type, never called
     step = pb.step if not use_rhs else _lanes.NO_BLOCK_STEP.compile()
     rhs = pb.rhs if use_rhs else _lanes.NO_BLOCK_RHS.compile()
-    _lanes.run_lanes(step, rhs, use_rhs, pb.output, cb.control, PP, CP, z0.size, ns, X0, Z0,
+    # the rows compared for each block's shared flag: the array fields, when declared
+    pshared = pb.layout.header if pb.layout is not None else 0
+    cshared = cb.layout.header if getattr(cb, "layout", None) is not None else 0
+    _lanes.run_lanes(step, rhs, use_rhs, pb.output, cb.control, PP, CP, pshared, cshared,
+                     z0.size, ns, X0, Z0,
                      W, WG, V, VG, measure_state, p, m, q, float(t0), float(dt), N, substeps,
-                     _lanes.LANE_BLOCK, dec, XS, YS, US, SS, RED, thr, KBAD)
+                     dec, XS, YS, US, SS, RED, thr, KBAD)
     return _batch_result(t, dec, XS, YS, US, SS, RED, dt, N, names, run_coords,
                          {"path": "lanes", "method": method, "substeps": substeps,
                           "lane_block": _lanes.LANE_BLOCK,
                           "measured": "state" if measure_state else "output"}, KBAD,
-                         f"a run of its block of {_lanes.LANE_BLOCK} lanes diverged")
+                         "{n_bad} of " + f"{R} runs diverged (run as SIMD lanes)")
 
 
 def _lti_per_run(plant: LTIPlant, plant_params, R, dt, method):

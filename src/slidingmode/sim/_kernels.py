@@ -94,11 +94,10 @@ def held_noise(G, j, q, c):
 def _reduce(row, v, red, thr, dt):
     """Streaming reducers of one channel: peak |v|, sum of v^2, time above thr, last v."""
     a = abs(v)
-    if a > red[row, 0]:
-        red[row, 0] = a
+    pk = red[row, 0]
+    red[row, 0] = a if a > pk else pk        # selects, not branches: this runs every step
     red[row, 1] += v * v
-    if a > thr[row]:
-        red[row, 2] += dt
+    red[row, 2] += dt if a > thr[row] else 0.0
     red[row, 3] = v
 
 

@@ -9,9 +9,13 @@ cfuncs with the signatures of :mod:`slidingmode.jit` (one call per block and ste
   ``output(t, X*, U*, p*, Y*, L)``;
 - law: ``control(t, Y*, Z*, p*, U*, S*, L)`` (Z the law's state, (nz, L)).
 
-The parameter pointer is a (k, L) block whose column l is lane l's packed parameter
-vector, so runs may differ in any named parameter. Like the single-run loops, this driver
-takes the kernels as first-class functions, so it is cached on disk.
+L is always :data:`~slidingmode.jit.LANE_BLOCK` (the last block is padded), so kernels
+may size their views with that constant. The parameter pointer is a (k + 1, L) block whose
+column l is lane l's packed parameter vector (so runs may differ in any named parameter),
+followed by one *shared* row: 1.0 in every lane when all lanes of the block have the same
+array fields (the rows from the layout's header on), so a kernel may then read those from
+lane 0 and hold them in registers. Like the single-run loop, this driver takes the kernels
+as first-class functions, so it is cached on disk.
 """
 from __future__ import annotations
 
@@ -20,13 +24,10 @@ import math
 import numpy as np
 from numba import prange
 
-from slidingmode.jit import BLOCK_RHS_SIG, BLOCK_STEP_SIG, cfunc, njit
-from slidingmode.sim._kernels import held_noise
+from slidingmode.jit import BLOCK_RHS_SIG, BLOCK_STEP_SIG, LANE_BLOCK, cfunc, njit
+from slidingmode.sim._kernels import NO_SAMPLE, held_noise
 
 __all__ = ["run_lanes", "LANE_BLOCK", "NO_BLOCK_STEP", "NO_BLOCK_RHS"]
-
-#: lanes per block: a multiple of the SIMD width that keeps a block's state in L1 cache
-LANE_BLOCK = 64
 
 
 @cfunc(BLOCK_STEP_SIG)
@@ -39,89 +40,99 @@ def NO_BLOCK_RHS(t, x_ptr, u_ptr, w_ptr, p_ptr, dx_ptr, L):  # noqa: N802
     """Placeholder block right-hand side (never called: the plant gives a step)."""
 
 
-@njit(inline="always")
-def _held_lanes(k, t, A, G, r0, L, out, q, last):
-    """Sample k (q channels) of a held signal for lanes r0..r0+L into out (., L): rows of
-    the array A (one shared row, or one per run), or the generator rows G, drawn only when
-    the generator's sample index changes (all lanes of a batch share its sample time)."""
-    if q == 0:
-        return last
-    ts = G[r0, 0]
-    if ts > 0.0:
-        j = int(math.floor(t / ts + 1e-9))
-        if j != last:
-            for l in range(L):
-                g = G[r0 + l]
-                for c in range(q):
-                    out[c, l] = held_noise(g, j, q, c)
-        return j
-    if A.shape[0] == 1:
-        for c in range(q):
-            v = A[0, k, c]
-            for l in range(L):
-                out[c, l] = v
-    else:
-        for c in range(q):
-            for l in range(L):
-                out[c, l] = A[r0 + l, k, c]
-    return last
-
-
-@njit(inline="always")
-def _reduce_rows(M, base, RB, TH, dt, L):
-    """Streaming reducers of the channels of M (rows) into RB[base + row, :, lanes]."""
-    for i in range(M.shape[0]):
-        row = base + i
-        th = TH[row]
-        for l in range(L):
-            v = M[i, l]
-            a = abs(v)
-            RB[row, 0, l] = max(RB[row, 0, l], a)
-            RB[row, 1, l] += v * v
-            RB[row, 2, l] += dt if a > th else 0.0
-            RB[row, 3, l] = v
-
-
 @njit(parallel=True)
-def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, nz, ns, X0, Z0, W, WG, V, VG,
-              measure_state, p, nu, nw, t0, dt, N, substeps, block, dec, XS, YS, US, SS, RED,
-              thr, KBAD):
-    """All runs, as lanes of blocks of `block` runs (PP, CP: per-run parameter rows);
-    records as the single-run loops. The plant advances by its block step `pstep`, or, with
-    `use_rhs`, by classical RK4 over its block right-hand side `prhs` with `substeps` steps
-    per hold (the same arithmetic as :func:`~slidingmode.sim._kernels.run_plant`)."""
+def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz, ns, X0, Z0,
+              W, WG, V, VG, measure_state, p, nu, nw, t0, dt, N, substeps, dec, XS, YS, US,
+              SS, RED, thr, KBAD):
+    """All runs, as lanes of blocks of exactly :data:`~slidingmode.jit.LANE_BLOCK` runs
+    (PP, CP: per-run parameter rows; a last, partial block is padded with copies of the
+    last run, whose results are dropped); records as the single-run loop. The plant
+    advances by its block step `pstep`, or, with `use_rhs`, by classical RK4 over its block
+    right-hand side `prhs` with `substeps` steps per hold (the same arithmetic as
+    :func:`~slidingmode.sim._kernels.run_plant`).
+
+    Each kernel's parameter block has one row more than the packed vectors: its *shared*
+    flag, 1.0 when every lane of the block has the same values in rows ``pshared:`` (the
+    plant's) or ``cshared:`` (the law's), typically their array fields, so that a kernel can
+    hold those in registers.
+
+    Every loop over lanes here has a constant trip count and touches one or two arrays, so
+    it vectorises; the sampling body is written out, not inlined from helpers (numba's
+    IR-level inlining of helpers this size defeats the vectoriser)."""
+    L = LANE_BLOCK
     R, n = X0.shape
     nv = n if measure_state else p
-    nblocks = (R + block - 1) // block
+    nblocks = (R + L - 1) // L
     nc = RED.shape[1]
+    kp = PP.shape[1]
+    kc = CP.shape[1]
     for b in prange(nblocks):
-        r0 = b * block
-        L = min(block, R - r0)
-        X = np.empty((n, L)); XN = np.empty((n, L)); Y = np.empty((p, L))
+        r0 = b * L
+        nl = min(L, R - r0)                  # real lanes; the others repeat run R - 1
+        RI = np.empty(L, dtype=np.int64)
+        for l in range(L):
+            RI[l] = min(r0 + l, R - 1)
+        X = np.empty((n, L)); XN = np.empty((n, L)); Y = np.zeros((p, L))
         K1 = np.empty((n, L)); K2 = np.empty((n, L)); K3 = np.empty((n, L))
         K4 = np.empty((n, L)); XT = np.empty((n, L))
-        pK1 = K1.ctypes; pK2 = K2.ctypes; pK3 = K3.ctypes; pK4 = K4.ctypes; pXT = XT.ctypes
         U = np.zeros((nu, L)); S = np.zeros((max(ns, 1), L)); Z = np.empty((max(nz, 1), L))
         YM = np.empty((nv, L)); VN = np.zeros((max(nv, 1), L)); WL = np.zeros((max(nw, 1), L))
-        RB = np.zeros((nc, 4, L))
-        PB = np.empty((PP.shape[1], L)); CB = np.empty((CP.shape[1], L))
+        RB = np.zeros((nc, 3, L)); FIN = np.zeros((nc, L)); ACC = np.zeros(L)
+        BADK = np.full(L, -1, dtype=np.int64)
+        PB = np.empty((kp + 1, L)); CB = np.empty((kc + 1, L))
         for l in range(L):
-            for i in range(PP.shape[1]):
-                PB[i, l] = PP[r0 + l, i]
-            for i in range(CP.shape[1]):
-                CB[i, l] = CP[r0 + l, i]
+            r = RI[l]
+            for i in range(kp):
+                PB[i, l] = PP[r, i]
+            for i in range(kc):
+                CB[i, l] = CP[r, i]
             for i in range(n):
-                X[i, l] = X0[r0 + l, i]
+                X[i, l] = X0[r, i]
             for i in range(nz):
-                Z[i, l] = Z0[r0 + l, i]
+                Z[i, l] = Z0[r, i]
+        for B, k0, k1 in ((PB, pshared, kp), (CB, cshared, kc)):
+            differ = 0
+            for i in range(k0, k1):
+                for l in range(L):
+                    differ += B[i, l] != B[i, 0]
+            for l in range(L):
+                B[k1, l] = 1.0 if differ == 0 else 0.0
+        # flat views of the integrator's buffers: one long loop per RK4 stage
+        nL = n * L
+        Xf = X.reshape(nL); XTf = XT.reshape(nL); XNf = XN.reshape(nL)
+        K1f = K1.reshape(nL); K2f = K2.reshape(nL); K3f = K3.reshape(nL); K4f = K4.reshape(nL)
         pX = X.ctypes; pXN = XN.ctypes; pY = Y.ctypes; pU = U.ctypes; pS = S.ctypes
+        pK1 = K1.ctypes; pK2 = K2.ctypes; pK3 = K3.ctypes; pK4 = K4.ctypes; pXT = XT.ctypes
         pZ = Z.ctypes; pYM = YM.ctypes; pWL = WL.ctypes; ppp = PB.ctypes; pcp = CB.ctypes
-        lastv = -1; lastw = -1
-        bad = -1
+        # every run of a batch shares the generators' sample times (checked by the caller)
+        vts = VG[r0, 0]; wts = WG[r0, 0]
+        v_one = V.shape[0] == 1; w_one = W.shape[0] == 1
+        jv = jw = NO_SAMPLE
+        k_rec = 0 if dec > 0 else -1
+        kk = 0
+        h = dt / substeps
         for k in range(N):
             t = t0 + k * dt
             pout(t, pX, pU, ppp, pY, L)
-            lastv = _held_lanes(k, t, V, VG, r0, L, VN, nv, lastv)
+            # measurement noise v_k: a generator (drawn when its sample index changes),
+            # one shared row or one row per run
+            if vts > 0.0:
+                j = int(math.floor(t / vts + 1e-9))
+                if j != jv:
+                    jv = j
+                    for l in range(L):
+                        g = VG[RI[l]]
+                        for c in range(nv):
+                            VN[c, l] = held_noise(g, j, nv, c)
+            elif v_one:
+                for c in range(nv):
+                    vc = V[0, k, c]
+                    for l in range(L):
+                        VN[c, l] = vc
+            else:
+                for c in range(nv):
+                    for l in range(L):
+                        VN[c, l] = V[RI[l], k, c]
             if measure_state:
                 for i in range(n):
                     for l in range(L):
@@ -131,9 +142,8 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, nz, ns, X0, Z0, W, WG
                     for l in range(L):
                         YM[i, l] = Y[i, l] + VN[i, l]
             control(t, pYM, pZ, pcp, pU, pS, L)
-            if dec > 0 and k % dec == 0:
-                kk = k // dec
-                for l in range(L):
+            if k == k_rec:
+                for l in range(nl):
                     r = r0 + l
                     for i in range(n):
                         XS[r, kk, i] = X[i, l]
@@ -143,49 +153,92 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, nz, ns, X0, Z0, W, WG
                         US[r, kk, i] = U[i, l]
                     for i in range(SS.shape[2]):
                         SS[r, kk, i] = S[i, l]
-            _reduce_rows(X, 0, RB, thr, dt, L)
-            _reduce_rows(Y, n, RB, thr, dt, L)
-            _reduce_rows(U, n + p, RB, thr, dt, L)
-            acc = 0.0                       # NaN/inf anywhere makes acc NaN
-            for i in range(n):
+                kk += 1
+                k_rec += dec
+            # streaming reducers of x, y, u (peak, sum of squares, time above), one loop
+            # per channel; a NaN or inf in the state or input of a lane makes its ACC NaN
+            for l in range(L):
+                ACC[l] = 0.0
+            for row in range(nc):
+                if row < n:
+                    M = X[row]
+                elif row < n + p:
+                    M = Y[row - n]
+                else:
+                    M = U[row - n - p]
+                th = thr[row]
                 for l in range(L):
-                    acc += X[i, l] * 0.0
-            for i in range(nu):
+                    v = M[l]
+                    a = abs(v)
+                    pk = RB[row, 0, l]
+                    RB[row, 0, l] = a if a > pk else pk
+                    RB[row, 1, l] += v * v
+                    RB[row, 2, l] += dt if a > th else 0.0
+                if row < n or row >= n + p:
+                    for l in range(L):
+                        ACC[l] += M[l] * 0.0
+            nbad = 0
+            for l in range(L):
+                nbad += ACC[l] != 0.0
+            last = k == N - 1 or nbad > 0
+            if last:
+                for row in range(nc):
+                    if row < n:
+                        M = X[row]
+                    elif row < n + p:
+                        M = Y[row - n]
+                    else:
+                        M = U[row - n - p]
+                    for l in range(L):
+                        FIN[row, l] = M[l]
+            if nbad > 0:
                 for l in range(L):
-                    acc += U[i, l] * 0.0
-            if acc != 0.0:
-                bad = k
+                    if ACC[l] != 0.0:
+                        BADK[l] = k
                 break
-            lastw = _held_lanes(k, t, W, WG, r0, L, WL, nw, lastw)
+            # the disturbance w_k, held over the step
+            if wts > 0.0:
+                j = int(math.floor(t / wts + 1e-9))
+                if j != jw:
+                    jw = j
+                    for l in range(L):
+                        g = WG[RI[l]]
+                        for c in range(nw):
+                            WL[c, l] = held_noise(g, j, nw, c)
+            elif w_one:
+                for c in range(nw):
+                    wc = W[0, k, c]
+                    for l in range(L):
+                        WL[c, l] = wc
+            else:
+                for c in range(nw):
+                    for l in range(L):
+                        WL[c, l] = W[RI[l], k, c]
             if use_rhs:
-                h = dt / substeps
                 ts = t
                 for _ in range(substeps):
                     prhs(ts, pX, pU, pWL, ppp, pK1, L)
-                    for i in range(n):
-                        for l in range(L):
-                            XT[i, l] = X[i, l] + 0.5 * h * K1[i, l]
+                    for e in range(nL):
+                        XTf[e] = Xf[e] + 0.5 * h * K1f[e]
                     prhs(ts + 0.5 * h, pXT, pU, pWL, ppp, pK2, L)
-                    for i in range(n):
-                        for l in range(L):
-                            XT[i, l] = X[i, l] + 0.5 * h * K2[i, l]
+                    for e in range(nL):
+                        XTf[e] = Xf[e] + 0.5 * h * K2f[e]
                     prhs(ts + 0.5 * h, pXT, pU, pWL, ppp, pK3, L)
-                    for i in range(n):
-                        for l in range(L):
-                            XT[i, l] = X[i, l] + h * K3[i, l]
+                    for e in range(nL):
+                        XTf[e] = Xf[e] + h * K3f[e]
                     prhs(ts + h, pXT, pU, pWL, ppp, pK4, L)
-                    for i in range(n):
-                        for l in range(L):
-                            X[i, l] += h / 6.0 * (K1[i, l] + 2.0 * K2[i, l] + 2.0 * K3[i, l]
-                                                  + K4[i, l])
+                    for e in range(nL):
+                        Xf[e] += h / 6.0 * (K1f[e] + 2.0 * K2f[e] + 2.0 * K3f[e] + K4f[e])
                     ts += h
             else:
                 pstep(t, dt, pX, pU, pWL, ppp, pXN, L)
-                for i in range(n):
-                    for l in range(L):
-                        X[i, l] = XN[i, l]
-        for l in range(L):
-            KBAD[r0 + l] = bad
+                for e in range(nL):
+                    Xf[e] = XNf[e]
+        for l in range(nl):
+            r = r0 + l
+            KBAD[r] = BADK[l]
             for c in range(nc):
-                for j in range(4):
-                    RED[r0 + l, c, j] = RB[c, j, l]
+                RED[r, c, 0] = RB[c, 0, l]
+                RED[r, c, 1] = RB[c, 1, l]
+                RED[r, c, 2] = RB[c, 2, l]
+                RED[r, c, 3] = FIN[c, l]

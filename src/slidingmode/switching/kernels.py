@@ -10,7 +10,8 @@ import math
 
 from slidingmode.jit import njit
 
-__all__ = ["SWITCH_CODES", "sgn", "sat", "tanh_switch", "sign_j", "switch"]
+__all__ = ["SWITCH_CODES", "sgn", "sat", "tanh_switch", "sign_j", "sign_j_ratio",
+           "sign_j_from_power", "switch"]
 
 #: codes of the switching functions known to :func:`switch` (and the compiled laws)
 SWITCH_CODES = {"none": 0, "sgn": 1, "sat": 2, "tanh": 3, "sign_j": 4}
@@ -44,17 +45,34 @@ def tanh_switch(z, k):
 
 
 @njit(inline="always")
+def sign_j_ratio(z):
+    """The first half of :func:`sign_j`: (q, small), q = (1 - z)/(1 + z) when
+    ``small`` (|1 - z| <= |1 + z|), else its reciprocal, so |q| <= 1."""
+    a = 1.0 + z
+    b = 1.0 - z
+    small = abs(b) <= abs(a)
+    q = b / a if small else a / b
+    return q, small
+
+
+@njit(inline="always")
+def sign_j_from_power(r, small):
+    """The second half of :func:`sign_j`, from r = q^j and the flag of
+    :func:`sign_j_ratio`."""
+    return (1.0 - r) / (1.0 + r) if small else (r - 1.0) / (r + 1.0)
+
+
+@njit(inline="always")
 def sign_j(z, j):
     r"""Continuous sign function sign_j (dissertation eq 3-24), overflow-free.
 
     With r = (1 - z)/(1 + z), sign_j(z) = (1 - r^j)/(1 + r^j); for |r| > 1 the reciprocal
     form (r^-j - 1)/(r^-j + 1) is used, so |z| = 1e6 and j = 50 stay finite. r^j is taken
-    by repeated squaring (j a positive integer).
+    by repeated squaring (j a positive integer). The two halves,
+    :func:`sign_j_ratio` and :func:`sign_j_from_power`, are public so that a kernel over a
+    block of lanes can take the power for all lanes at once.
     """
-    a = 1.0 + z
-    b = 1.0 - z
-    small = abs(b) <= abs(a)
-    q = b / a if small else a / b
+    q, small = sign_j_ratio(z)
     n = int(j)
     r = 1.0
     while n > 0:
@@ -62,9 +80,7 @@ def sign_j(z, j):
             r *= q
         q *= q
         n >>= 1
-    if small:
-        return (1.0 - r) / (1.0 + r)
-    return (r - 1.0) / (r + 1.0)
+    return sign_j_from_power(r, small)
 
 
 @njit(inline="always")

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_RHS_SIG, OUTPUT_SIG, RHS_SIG, Layout, carray,
-                            cfunc, njit)
+from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_RHS_SIG, LANE_BLOCK, OUTPUT_SIG, RHS_SIG,
+                            Layout, carray, cfunc, njit)
 from slidingmode.plants import BlockPlantKernel, MDOFStructure, Plant, PlantKernel
 from slidingmode.switching.kernels import sgn
 from slidingmode.systems.base_isolation.dampers import (BinghamDamper, BoucWenDamper,
@@ -134,84 +134,117 @@ def _block_force(X, U, P, l, plain):
 
 
 @njit(inline="always")
-def _block_is_plain(P, L):
-    """True when no lane uses the smoothed sign, the modified Bingham factor or end stops."""
-    extra = 0.0
-    for l in range(L):
-        extra += abs(P[_V_EPS, l]) + abs(P[_V0, l]) + abs(P[_STOP, l])
-    return extra == 0.0
+def _block_is_plain(P):
+    """True when no lane uses the smoothed sign, the modified Bingham factor or end stops
+    (an integer count, so the check over lanes vectorises)."""
+    extra = 0
+    for l in range(LANE_BLOCK):
+        extra += (P[_V_EPS, l] != 0.0) + (P[_V0, l] != 0.0) + (P[_STOP, l] != 0.0)
+    return extra == 0
 
 
 @njit(inline="always")
-def _block_rhs_lane(X, U, W, P, DX, l, plain, oK, oC, oM):
-    """:func:`plant_rhs` for lane l, with the same operations in the same order."""
-    F = _block_force(X, U, P, l, plain)
-    for i in range(3):
-        DX[i, l] = X[3 + i, l]
-        acc = 0.0
-        for c in range(3):
-            acc -= P[oK + i * 3 + c, l] * X[c, l] + P[oC + i * 3 + c, l] * X[3 + c, l]
-        DX[3 + i, l] = (acc - P[oM + i * 3, l] * F) - W[0, l]
+def _block_shared(P):
+    """The block's shared flag (the row after the packed parameters, set by the
+    simulator): every lane of the block has the same M^-1 K, M^-1 C and M^-1."""
+    return P[int(P[0, 0]), 0] != 0.0
+
+
+@njit(inline="always")
+def _matrix(P, o):
+    """The 3 x 3 matrix at rows o..o+8 of lane 0, as a flat tuple (held in registers)."""
+    return (P[o, 0], P[o + 1, 0], P[o + 2, 0], P[o + 3, 0], P[o + 4, 0], P[o + 5, 0],
+            P[o + 6, 0], P[o + 7, 0], P[o + 8, 0])
+
+
+@njit(inline="always")
+def _shared_acc(k, c, x0, x1, x2, x3, x4, x5, i):
+    """-(row i of M^-1 K) q - (row i of M^-1 C) q' in :func:`_floor_acc`'s order."""
+    return ((0.0 - (k[3 * i] * x0 + c[3 * i] * x3)) - (k[3 * i + 1] * x1 + c[3 * i + 1] * x4)) \
+        - (k[3 * i + 2] * x2 + c[3 * i + 2] * x5)
+
+
+@njit(inline="always")
+def _lane_acc(P, oK, oC, X, l, i):
+    """:func:`_shared_acc` with lane l's own matrices."""
+    acc = 0.0
+    for c in range(3):
+        acc -= P[oK + i * 3 + c, l] * X[c, l] + P[oC + i * 3 + c, l] * X[3 + c, l]
+    return acc
 
 
 @njit
 def plant_rhs_block(t, X, U, W, P, DX):
-    """:func:`plant_rhs` for every lane of a block (Bingham damper), lanes innermost; the
-    simulator integrates it over lanes (RK4)."""
-    L = X.shape[1]
+    """:func:`plant_rhs` for every lane of a block (Bingham damper; arrays (channels,
+    :data:`~slidingmode.jit.LANE_BLOCK`), P with the simulator's shared-flag row), with the
+    same operations in the same order; the simulator integrates it over lanes (RK4).
+    Blocks whose lanes share the structure's matrices (the usual damper-parameter study)
+    hold them in registers, so the lane loop vectorises; otherwise each lane reads its
+    own."""
     oK = int(P[_MINVK, 0]); oC = int(P[_MINVC, 0]); oM = int(P[_MINV, 0])
-    if _block_is_plain(P, L):
-        for l in range(L):
-            _block_rhs_lane(X, U, W, P, DX, l, True, oK, oC, oM)
-    else:
-        for l in range(L):
-            _block_rhs_lane(X, U, W, P, DX, l, False, oK, oC, oM)
-
-
-@njit(inline="always")
-def _block_accelerations(X, P, Y, l, Fb, oK, oC, oM):
-    for i in range(3):                 # the same operations, in the same order, as _floor_acc
-        acc = 0.0
-        for c in range(3):
-            acc -= P[oK + i * 3 + c, l] * X[c, l] + P[oC + i * 3 + c, l] * X[3 + c, l]
-        Y[6 + i, l] = acc - P[oM + i * 3, l] * Fb
+    plain = _block_is_plain(P)
+    if plain and _block_shared(P):
+        k = _matrix(P, oK); c = _matrix(P, oC)
+        g0 = P[oM, 0]; g1 = P[oM + 3, 0]; g2 = P[oM + 6, 0]
+        for l in range(LANE_BLOCK):
+            x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
+            F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
+                              P[_V_MAX, l], 0.0)
+            w = W[0, l]
+            DX[0, l] = x3; DX[1, l] = x4; DX[2, l] = x5
+            DX[3, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g0 * F) - w
+            DX[4, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g1 * F) - w
+            DX[5, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g2 * F) - w
+        return
+    for l in range(LANE_BLOCK):
+        F = _block_force(X, U, P, l, plain)
+        for i in range(3):
+            DX[i, l] = X[3 + i, l]
+            DX[3 + i, l] = (_lane_acc(P, oK, oC, X, l, i) - P[oM + i * 3, l] * F) - W[0, l]
 
 
 @njit
 def plant_output_block(t, X, U, P, Y):
     """:func:`plant_output` for every lane of a block (Bingham damper)."""
-    L = X.shape[1]
     oK = int(P[_MINVK, 0]); oC = int(P[_MINVC, 0]); oM = int(P[_MINV, 0])
-    for i in range(6):
-        for l in range(L):
+    plain = _block_is_plain(P)
+    if plain and _block_shared(P):
+        k = _matrix(P, oK); c = _matrix(P, oC)
+        g0 = P[oM, 0]; g1 = P[oM + 3, 0]; g2 = P[oM + 6, 0]
+        for l in range(LANE_BLOCK):
+            x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
+            F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
+                              P[_V_MAX, l], 0.0)
+            Y[0, l] = x0; Y[1, l] = x1; Y[2, l] = x2; Y[3, l] = x3; Y[4, l] = x4; Y[5, l] = x5
+            Y[6, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g0 * F
+            Y[7, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g1 * F
+            Y[8, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g2 * F
+            Y[9, l] = F
+        return
+    for l in range(LANE_BLOCK):
+        for i in range(6):
             Y[i, l] = X[i, l]
-    if _block_is_plain(P, L):
-        for l in range(L):
-            Y[9, l] = _block_force(X, U, P, l, True)
-        for l in range(L):
-            _block_accelerations(X, P, Y, l, Y[9, l], oK, oC, oM)
-    else:
-        for l in range(L):
-            Y[9, l] = bingham_force(X[3, l], U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l],
-                                    P[_C1, l], P[_V_EPS, l], P[_V_MAX, l], P[_V0, l])
-        for l in range(L):
-            _block_accelerations(X, P, Y, l, _block_force(X, U, P, l, False), oK, oC, oM)
+        Y[9, l] = bingham_force(X[3, l], U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l],
+                                P[_C1, l], P[_V_EPS, l], P[_V_MAX, l], P[_V0, l])
+        Fb = _block_force(X, U, P, l, plain)
+        for i in range(3):
+            Y[6 + i, l] = _lane_acc(P, oK, oC, X, l, i) - P[oM + i * 3, l] * Fb
 
 
 @cfunc(BLOCK_RHS_SIG)
 def _rhs_block(t, x_ptr, u_ptr, w_ptr, p_ptr, dx_ptr, L):
-    h = carray(p_ptr, (1, L))
-    P = carray(p_ptr, (int(h[0, 0]), L))
-    plant_rhs_block(t, carray(x_ptr, (6, L)), carray(u_ptr, (1, L)), carray(w_ptr, (1, L)), P,
-                    carray(dx_ptr, (6, L)))
+    h = carray(p_ptr, (1, LANE_BLOCK))
+    P = carray(p_ptr, (int(h[0, 0]) + 1, LANE_BLOCK))     # + the shared flag
+    plant_rhs_block(t, carray(x_ptr, (6, LANE_BLOCK)), carray(u_ptr, (1, LANE_BLOCK)),
+                    carray(w_ptr, (1, LANE_BLOCK)), P, carray(dx_ptr, (6, LANE_BLOCK)))
 
 
 @cfunc(BLOCK_OUTPUT_SIG)
 def _out_block(t, x_ptr, u_ptr, p_ptr, y_ptr, L):
-    h = carray(p_ptr, (1, L))
-    P = carray(p_ptr, (int(h[0, 0]), L))
-    plant_output_block(t, carray(x_ptr, (6, L)), carray(u_ptr, (1, L)), P,
-                       carray(y_ptr, (10, L)))
+    h = carray(p_ptr, (1, LANE_BLOCK))
+    P = carray(p_ptr, (int(h[0, 0]) + 1, LANE_BLOCK))     # + the shared flag
+    plant_output_block(t, carray(x_ptr, (6, LANE_BLOCK)), carray(u_ptr, (1, LANE_BLOCK)), P,
+                       carray(y_ptr, (10, LANE_BLOCK)))
 
 
 def _pack(structure: MDOFStructure, damper: BinghamDamper | BoucWenDamper, nx: int,
