@@ -174,6 +174,13 @@ def _hand_kernel():
               - (k[8] * x2 + c[8] * x5)) - g[2] * F
         return a0, a1, a2
 
+    @numba.njit(inline="always")
+    def reduce(B, i, l, v):
+        a = abs(v)
+        pk = B[10 + i, l]
+        B[10 + i, l] = a if a > pk else pk
+        B[27 + i, l] += v * v
+
     @numba.njit(parallel=True, error_model="numpy")
     def kernel(MK, MC, g, cs, FC0, FC1, C0, c1, vmax, xg, N, dt, PEAK, SSQ):
         R = FC0.size
@@ -204,12 +211,12 @@ def _hand_kernel():
                           + cs[4] * x4) + cs[5] * x5)
                     V = min(12.0, max(0.0, 0.0 + 12.0 * sign_j(s)))
                     B[6, l] = V
-                    sig = (x0, x1, x2, x3, x4, x5, x0, x1, x2, x3, x4, x5, y6, y7, y8, F0, V)
-                    for i in range(17):
-                        v = sig[i]
-                        a = abs(v)
-                        B[10 + i, l] = a if a > B[10 + i, l] else B[10 + i, l]
-                        B[27 + i, l] += v * v
+                    reduce(B, 0, l, x0); reduce(B, 1, l, x1); reduce(B, 2, l, x2)
+                    reduce(B, 3, l, x3); reduce(B, 4, l, x4); reduce(B, 5, l, x5)
+                    reduce(B, 6, l, x0); reduce(B, 7, l, x1); reduce(B, 8, l, x2)
+                    reduce(B, 9, l, x3); reduce(B, 10, l, x4); reduce(B, 11, l, x5)
+                    reduce(B, 12, l, y6); reduce(B, 13, l, y7); reduce(B, 14, l, y8)
+                    reduce(B, 15, l, F0); reduce(B, 16, l, V)
                     Vc = min(max(V, 0.0), vmax)
                     # RK4 over the hold
                     F = force(x3, Vc, fc0, fc1, c0, c1)
