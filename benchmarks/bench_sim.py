@@ -346,6 +346,90 @@ PEERS = [
 ]
 
 
+def _hand_kernel():
+    """The loop hand-written in numba for this one system (compiled on first use)."""
+    import numba
+
+    @numba.njit(error_model="numpy")
+    def kernel(MK, MC, g, cs, fc0, fc1, c0, c1, vmax, xg, N, dt, X, Y, U):
+        x = np.zeros(6); k1 = np.empty(6); k2 = np.empty(6); k3 = np.empty(6)
+        k4 = np.empty(6); xt = np.empty(6)
+        Vp = 0.0
+        for k in range(N):
+            V0 = min(max(Vp, 0.0), vmax)                 # outputs: the input still held
+            v = x[3]
+            sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+            F0 = (fc0 + fc1 * V0) * sg + (c0 + c1 * V0) * v
+            s = 0.0
+            for i in range(6):
+                s += cs[i] * x[i]
+            a = 1.0 + s; b = 1.0 - s
+            if abs(b) <= abs(a):
+                r = (b / a) ** 2; sj = (1.0 - r) / (1.0 + r)
+            else:
+                r = (a / b) ** 2; sj = (r - 1.0) / (r + 1.0)
+            V = min(12.0, max(0.0, 0.0 + 12.0 * sj))
+            for i in range(6):
+                X[k, i] = x[i]
+                Y[k, i] = x[i]
+            for i in range(3):
+                acc = 0.0
+                for j in range(3):
+                    acc -= MK[i, j] * x[j] + MC[i, j] * x[3 + j]
+                Y[k, 6 + i] = acc - g[i] * F0
+            Y[k, 9] = F0
+            U[k, 0] = V
+            Vp = V
+            Vc = min(max(V, 0.0), vmax)
+            ag = xg[k]
+            for st in range(4):
+                if st == 0:
+                    for i in range(6):
+                        xt[i] = x[i]
+                elif st == 1:
+                    for i in range(6):
+                        xt[i] = x[i] + 0.5 * dt * k1[i]
+                elif st == 2:
+                    for i in range(6):
+                        xt[i] = x[i] + 0.5 * dt * k2[i]
+                else:
+                    for i in range(6):
+                        xt[i] = x[i] + dt * k3[i]
+                kk = k1 if st == 0 else (k2 if st == 1 else (k3 if st == 2 else k4))
+                v = xt[3]
+                sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+                F = (fc0 + fc1 * Vc) * sg + (c0 + c1 * Vc) * v
+                for i in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc -= MK[i, j] * xt[j] + MC[i, j] * xt[3 + j]
+                    kk[3 + i] = (acc - g[i] * F) - ag
+                    kk[i] = xt[3 + i]
+            for i in range(6):
+                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+    return kernel
+
+
+_HAND = []
+
+
+def run_hand_written(plant, c, xg, t_final):
+    """The loop hand-written in numba for this one system: matrices, damper, sign_j and RK4
+    inline, every sample recorded as simulate does (x, y, u). Not a tool a user picks
+    without writing it; it is the floor the generic compiled loop is measured against."""
+    if not _HAND:
+        _HAND.append(_hand_kernel())
+    d = plant.damper
+    Mi = np.linalg.inv(plant.structure.M)
+    N = xg.size
+    X = np.empty((N, 6)); Y = np.empty((N, 10)); U = np.empty((N, 1))
+    _HAND[0](Mi @ plant.structure.K, Mi @ plant.structure.C, np.ascontiguousarray(Mi[:, 0]),
+             np.asarray(c, float), d.fc0, d.fc1, d.c0, d.c1, d.v_max, np.asarray(xg, float),
+             N, DT, X, Y, U)
+    return X, Y, U
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--t-final", type=float, default=50.0)
@@ -376,6 +460,16 @@ def main(argv=None) -> int:
     print(f"damper dissipates: min F*vb = {np.min(F * vb):.3g} W (must be >= 0); "
           f"energy dissipated {np.sum(F * vb) * DT:.3f} J; voltage in [{r.u.min():.1f}, {r.u.max():.1f}] V")
     print(f"peak |x| (base, floor 1, floor 2) [mm]: {np.round(peaks_sm * 1e3, 3)}")
+    run_hand_written(plant, c, xg, T)                       # compile
+    t_hand = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter(); Xh, Yh, Uh = run_hand_written(plant, c, xg, T)
+        t_hand.append(time.perf_counter() - t0)
+    same = max(np.max(np.abs(Xh - r.x)), np.max(np.abs(Yh - r.y)), np.max(np.abs(Uh - r.u)))
+    print(f"hand-written numba kernel of this one loop (RK4, one substep, every sample "
+          f"recorded): {np.median(t_hand) * 1e3:.2f} ms (median of {args.repeat}); "
+          f"simulate / hand-written = {t_sm / np.median(t_hand):.2f}; max difference "
+          f"{same:.1e} ({'same results' if same == 0.0 else 'DIFFERENT results'})")
     for mod in ("control", "opensmc.core", "opensmc.simulator", "scipy.integrate"):
         try:                              # import outside the timings
             importlib.import_module(mod)

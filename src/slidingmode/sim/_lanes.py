@@ -40,6 +40,29 @@ def NO_BLOCK_RHS(t, x_ptr, u_ptr, w_ptr, p_ptr, dx_ptr, L):  # noqa: N802
     """Placeholder block right-hand side (never called: the plant gives a step)."""
 
 
+#: recorded samples staged per block before they are copied to the runs' trajectories
+STAGE = 64
+
+
+@njit
+def _flush(TB, XS, YS, US, SS, r0, nl, kk0, count):
+    """Copy `count` staged samples (TB (STAGE, channels, lanes): x, y, u, s) to the
+    trajectories of runs r0 .. r0 + nl - 1, samples kk0 .. kk0 + count - 1."""
+    n = XS.shape[2]; p = YS.shape[2]; nu = US.shape[2]; nss = SS.shape[2]
+    for l in range(nl):
+        r = r0 + l
+        for j in range(count):
+            kk = kk0 + j
+            for i in range(n):
+                XS[r, kk, i] = TB[j, i, l]
+            for i in range(p):
+                YS[r, kk, i] = TB[j, n + i, l]
+            for i in range(nu):
+                US[r, kk, i] = TB[j, n + p + i, l]
+            for i in range(nss):
+                SS[r, kk, i] = TB[j, n + p + nu + i, l]
+
+
 @njit(parallel=True)
 def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz, ns, X0, Z0,
               W, WG, V, VG, measure_state, p, nu, nw, t0, dt, N, substeps, dec, XS, YS, US,
@@ -77,6 +100,10 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
         K4 = np.empty((n, L)); XT = np.empty((n, L))
         U = np.zeros((nu, L)); S = np.zeros((max(ns, 1), L)); Z = np.empty((max(nz, 1), L))
         YM = np.empty((nv, L)); VN = np.zeros((max(nv, 1), L)); WL = np.zeros((max(nw, 1), L))
+        nss = SS.shape[2]
+        # recorded samples are staged lanes-innermost, then copied run by run, so each
+        # copy writes a run's samples contiguously
+        TB = np.empty((STAGE if dec > 0 else 0, n + p + nu + nss, L))
         RB = np.zeros((nc, 3, L)); FIN = np.zeros((nc, L)); ACC = np.zeros(L)
         BADK = np.full(L, -1, dtype=np.int64)
         PB = np.empty((kp + 1, L)); CB = np.empty((kc + 1, L))
@@ -143,16 +170,21 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                         YM[i, l] = Y[i, l] + VN[i, l]
             control(t, pYM, pZ, pcp, pU, pS, L)
             if k == k_rec:
-                for l in range(nl):
-                    r = r0 + l
-                    for i in range(n):
-                        XS[r, kk, i] = X[i, l]
-                    for i in range(p):
-                        YS[r, kk, i] = Y[i, l]
-                    for i in range(nu):
-                        US[r, kk, i] = U[i, l]
-                    for i in range(SS.shape[2]):
-                        SS[r, kk, i] = S[i, l]
+                j = kk % STAGE
+                if j == 0 and kk > 0:
+                    _flush(TB, XS, YS, US, SS, r0, nl, kk - STAGE, STAGE)
+                for i in range(n):
+                    for l in range(L):
+                        TB[j, i, l] = X[i, l]
+                for i in range(p):
+                    for l in range(L):
+                        TB[j, n + i, l] = Y[i, l]
+                for i in range(nu):
+                    for l in range(L):
+                        TB[j, n + p + i, l] = U[i, l]
+                for i in range(nss):
+                    for l in range(L):
+                        TB[j, n + p + nu + i, l] = S[i, l]
                 kk += 1
                 k_rec += dec
             # streaming reducers of x, y, u (peak, sum of squares, time above), one loop
@@ -234,6 +266,9 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                 pstep(t, dt, pX, pU, pWL, ppp, pXN, L)
                 for e in range(nL):
                     Xf[e] = XNf[e]
+        if kk > 0:
+            done = (kk - 1) // STAGE * STAGE
+            _flush(TB, XS, YS, US, SS, r0, nl, done, kk - done)
         for l in range(nl):
             r = r0 + l
             KBAD[r] = BADK[l]
