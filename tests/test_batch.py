@@ -234,3 +234,87 @@ def test_lanes_integrate_rk4_substeps_like_the_loop():
         np.testing.assert_allclose(b2.peak("x")[1], np.abs(ref.x).max(0), rtol=1e-15)
     one = simulate_batch(plant, law, 0.5, 1e-3, runs=2, decimate=1)
     assert one.info["path"] == "lanes" and not np.array_equal(one.x[0], ref.x)
+
+
+def _base_isolation_loop():
+    from slidingmode.systems.base_isolation import BaseIsolatedMR
+    plant = BaseIsolatedMR(x0=[0.02, 0.01, 0, 0, 0, 0])
+    law = LinearSwitchingLaw(np.zeros((1, 6)), [[12.0]], [[-20.0, 0, 0, -40.0, 0, 0]],
+                             switching="sign_j", param=2, u_min=0.0, u_max=12.0)
+    return plant, law
+
+
+def test_lanes_shared_and_per_lane_matrices_both_equal_the_loop():
+    """A block whose lanes share the structure's matrices takes the kernel's register path;
+    one whose lanes differ (M^-1 K varied per run) takes the per-lane path: both give, run
+    by run, what simulate gives."""
+    import dataclasses
+
+    from slidingmode.systems.base_isolation import BaseIsolatedMR
+    from slidingmode.systems.base_isolation.model import PLANT_LAYOUT
+    plant, law = _base_isolation_loop()
+    R = 70
+    xg = 3.0 * np.sin(np.linspace(0, 40, 1001))[:, None]
+    c0 = plant.damper.c0 * np.linspace(0.75, 1.25, R)
+    scale = np.linspace(0.9, 1.1, R)
+    MinvK = PLANT_LAYOUT.get(plant.params, "MinvK")
+    for params in ({"c0": c0}, {"c0": c0, "MinvK": np.stack([MinvK * s for s in scale])}):
+        b = simulate_batch(plant, law, 1.0, 1e-3, plant_params=params, disturbance=xg,
+                           decimate=1, parallel="lanes")
+        cores = simulate_batch(plant, law, 1.0, 1e-3, plant_params=params, disturbance=xg,
+                               decimate=1, parallel="cores")
+        np.testing.assert_array_equal(b.x, cores.x)
+        np.testing.assert_array_equal(b.reducers, cores.reducers)
+        for r in (0, 41, 69):                  # a full block, the padded last block
+            structure = plant.structure
+            if "MinvK" in params:              # K scaled: M^-1 K scaled, to the last bits
+                structure = dataclasses.replace(structure, K=structure.K * scale[r])
+            one = BaseIsolatedMR(structure, dataclasses.replace(plant.damper, c0=c0[r]),
+                                 plant.x0)
+            ref = simulate(one, law, 1.0, 1e-3, disturbance=xg)
+            np.testing.assert_allclose(b.peak("y")[r], np.abs(ref.y).max(0), rtol=1e-9)
+            if "MinvK" not in params:
+                np.testing.assert_array_equal(b.x[r], ref.x)
+                np.testing.assert_array_equal(b.y[r], ref.y)
+
+
+def test_lanes_sign_j_of_one_order_and_of_per_run_orders_equal_cores():
+    """sign_j's power is taken for all lanes at once when the block shares j, lane by lane
+    when runs have their own j: both equal the loop run by run."""
+    plant = LTIPlant(A, B, C, E=B, x0=[1.0, 0.0])
+    law = LinearSwitchingLaw([[4.0, 3.0]], [[0.8]], [[1.0, 1.0]], switching="sign_j", param=3)
+    R = 66
+    for cp in (None, {"param": np.arange(R) % 5 + 1.0}):
+        lanes = simulate_batch(plant, law, 2.0, 1e-3, runs=R, controller_params=cp,
+                               decimate=1, parallel="lanes")
+        cores = simulate_batch(plant, law, 2.0, 1e-3, runs=R, controller_params=cp,
+                               decimate=1, parallel="cores")
+        np.testing.assert_array_equal(lanes.u, cores.u)
+        np.testing.assert_array_equal(lanes.reducers, cores.reducers)
+    assert not np.array_equal(lanes.u[1], lanes.u[2])          # the orders differ
+
+
+def test_lanes_trajectories_cross_the_staging_blocks():
+    """Recorded samples are staged in blocks of 64 before they are copied: decimations
+    that leave partial stages give the samples of the loop."""
+    plant = LTIPlant(A, B, C, E=B, x0=[1.0, 0.0])
+    law = LinearSwitchingLaw([[4.0, 3.0]], [[0.5]], [[1.0, 1.0]], switching="tanh", param=5)
+    ref = simulate(plant, law, 0.7, 1e-3)
+    for dec in (1, 3, 64, 65, 700):
+        b = simulate_batch(plant, law, 0.7, 1e-3, runs=3, decimate=dec, parallel="lanes")
+        assert b.x.shape == (3, ref.x[::dec].shape[0], 2)
+        np.testing.assert_array_equal(b.x[2], ref.x[::dec])
+        np.testing.assert_array_equal(b.s[1], ref.s[::dec])
+
+
+def test_lanes_name_the_run_that_diverged():
+    """Only the run that became non-finite is named, not every run of its block."""
+    plant = LTIPlant([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], x0=[0.0, 0.0])
+    law = LinearSwitchingLaw([[1.0, 1.0]])
+    R = 5
+    gains = np.tile([1.0, 1.0], (R, 1))
+    gains[3] = [-50.0, -50.0]                  # run 3 is unstable
+    x0 = np.tile([1.0, 0.0], (R, 1))
+    with pytest.raises(FloatingPointError, match=r"run 3 became non-finite.*1 of 5 runs"):
+        simulate_batch(plant, law, 200.0, 1e-2, x0=x0, controller_params={"K": gains},
+                       parallel="lanes")

@@ -4,7 +4,7 @@ Generic plant types only; the seeds' plants live in :mod:`slidingmode.systems`.
 """
 from slidingmode.plants._base import (LTI_ZOH_LAYOUT, BlockPlantKernel, CallablePlant,
                                       DiscretePlant, DiscretePlantKernel, LTIPlant,
-                                      NonlinearPlant, Plant, PlantKernel)
+                                      NonlinearPlant, Plant, PlantKernel, affine_map)
 from slidingmode.plants._iosys import plant_to_iosys
 from slidingmode.plants._structures import (MDOFStructure, natural_frequencies,
                                             rayleigh_from_frequencies)
@@ -12,4 +12,4 @@ from slidingmode.plants._structures import (MDOFStructure, natural_frequencies,
 __all__ = ["Plant", "LTIPlant", "NonlinearPlant", "DiscretePlant", "CallablePlant",
            "PlantKernel", "DiscretePlantKernel", "BlockPlantKernel", "LTI_ZOH_LAYOUT",
            "MDOFStructure", "natural_frequencies", "rayleigh_from_frequencies",
-           "plant_to_iosys"]
+           "plant_to_iosys", "affine_map"]

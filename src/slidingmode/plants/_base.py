@@ -12,6 +12,7 @@ from slidingmode.jit import (BLOCK_OUTPUT_SIG, BLOCK_STEP_SIG, JIT_ENABLED, LANE
 from slidingmode.validation import as_matrix, as_system, as_vector
 
 __all__ = ["Plant", "LTIPlant", "CallablePlant", "BlockPlantKernel", "LTI_ZOH_LAYOUT", "NonlinearPlant", "DiscretePlant",
+           "affine_map",
            "PlantKernel", "DiscretePlantKernel"]
 
 
@@ -78,6 +79,24 @@ _ZN, _ZM, _ZQ, _ZP = (LTI_ZOH_LAYOUT.slot(k) for k in ("n", "m", "q", "p"))
 _ZPHI, _ZGU, _ZGW, _ZC, _ZD = (LTI_ZOH_LAYOUT.slot(k) for k in ("Phi", "Gu", "Gw", "C", "D"))
 
 
+@njit(inline="always")
+def affine_map(P: np.ndarray, rows: int, o1: int, n1: int, v1: np.ndarray, o2: int, n2: int,
+               v2: np.ndarray, o3: int, n3: int, v3: np.ndarray, out: np.ndarray) -> None:
+    """out[i] = M1[i] v1 + M2[i] v2 + M3[i] v3 for i < rows, the matrices packed row-major in
+    the parameter vector P at offsets o1, o2, o3 with n1, n2, n3 columns, summed in that
+    order: the one formula of the LTI kernels (x' = A x + B u + E w, the exact ZOH step
+    x+ = Phi x + Gu u + Gw w, and y = C x + D u with n3 = 0)."""
+    for i in range(rows):
+        acc = 0.0
+        for c in range(n1):
+            acc += P[o1 + i * n1 + c] * v1[c]
+        for c in range(n2):
+            acc += P[o2 + i * n2 + c] * v2[c]
+        for c in range(n3):
+            acc += P[o3 + i * n3 + c] * v3[c]
+        out[i] = acc
+
+
 @cfunc(STEP_SIG)
 def lti_zoh_step_cfunc(t, dt, x_ptr, u_ptr, w_ptr, p_ptr, xn_ptr):
     """x_{k+1} = Phi x_k + Gu u_k + Gw w_k, the exact zero-order-hold step of an LTI plant
@@ -85,18 +104,9 @@ def lti_zoh_step_cfunc(t, dt, x_ptr, u_ptr, w_ptr, p_ptr, xn_ptr):
     h = carray(p_ptr, (1,))
     P = carray(p_ptr, (int(h[0]),))
     n = int(P[_ZN]); m = int(P[_ZM]); q = int(P[_ZQ])
-    x = carray(x_ptr, (n,)); u = carray(u_ptr, (max(m, 1),)); w = carray(w_ptr, (max(q, 1),))
-    xn = carray(xn_ptr, (n,))
-    oP = int(P[_ZPHI]); oU = int(P[_ZGU]); oW = int(P[_ZGW])
-    for i in range(n):
-        acc = 0.0
-        for c in range(n):
-            acc += P[oP + i * n + c] * x[c]
-        for c in range(m):
-            acc += P[oU + i * m + c] * u[c]
-        for c in range(q):
-            acc += P[oW + i * q + c] * w[c]
-        xn[i] = acc
+    affine_map(P, n, int(P[_ZPHI]), n, carray(x_ptr, (n,)), int(P[_ZGU]), m,
+               carray(u_ptr, (max(m, 1),)), int(P[_ZGW]), q, carray(w_ptr, (max(q, 1),)),
+               carray(xn_ptr, (n,)))
 
 
 @cfunc(OUTPUT_SIG)
@@ -105,15 +115,9 @@ def lti_zoh_output_cfunc(t, x_ptr, u_ptr, p_ptr, y_ptr):
     h = carray(p_ptr, (1,))
     P = carray(p_ptr, (int(h[0]),))
     n = int(P[_ZN]); m = int(P[_ZM]); pp = int(P[_ZP])
-    x = carray(x_ptr, (n,)); u = carray(u_ptr, (max(m, 1),)); y = carray(y_ptr, (pp,))
-    oC = int(P[_ZC]); oD = int(P[_ZD])
-    for r in range(pp):
-        acc = 0.0
-        for c in range(n):
-            acc += P[oC + r * n + c] * x[c]
-        for c in range(m):
-            acc += P[oD + r * m + c] * u[c]
-        y[r] = acc
+    u = carray(u_ptr, (max(m, 1),))
+    affine_map(P, pp, int(P[_ZC]), n, carray(x_ptr, (n,)), int(P[_ZD]), m, u, 0, 0, u,
+               carray(y_ptr, (pp,)))
 
 
 @njit
