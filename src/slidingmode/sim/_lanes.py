@@ -198,17 +198,25 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                     M = Y[row - n]
                 else:
                     M = U[row - n - p]
-                th = thr[row]
-                for l in range(L):
-                    v = M[l]
-                    a = abs(v)
-                    pk = RB[row, 0, l]
-                    RB[row, 0, l] = a if a > pk else pk
-                    RB[row, 1, l] += v * v
-                    RB[row, 2, l] += dt if a > th else 0.0
-                if row < n or row >= n + p:
+                if row < n or row >= n + p:   # a state or an input: checked for NaN
                     for l in range(L):
-                        ACC[l] += M[l] * 0.0
+                        v = M[l]
+                        a = abs(v)
+                        pk = RB[row, 0, l]
+                        RB[row, 0, l] = a if a > pk else pk
+                        RB[row, 1, l] += v * v
+                        ACC[l] += v * 0.0
+                else:
+                    for l in range(L):
+                        v = M[l]
+                        a = abs(v)
+                        pk = RB[row, 0, l]
+                        RB[row, 0, l] = a if a > pk else pk
+                        RB[row, 1, l] += v * v
+                th = thr[row]
+                if th < math.inf:              # time above: only for a set threshold
+                    for l in range(L):
+                        RB[row, 2, l] += dt if abs(M[l]) > th else 0.0
             nbad = 0
             for l in range(L):
                 nbad += ACC[l] != 0.0

@@ -211,11 +211,13 @@ def plant_output_block(t, X, U, P, Y):
     if plain and _block_shared(P):
         k = _matrix(P, oK); c = _matrix(P, oC)
         g0 = P[oM, 0]; g1 = P[oM + 3, 0]; g2 = P[oM + 6, 0]
+        for i in range(6):                   # copied in their own loops: stored in the
+            for l in range(LANE_BLOCK):      # loop below, they keep it from vectorising
+                Y[i, l] = X[i, l]
         for l in range(LANE_BLOCK):
             x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
             F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
                               P[_V_MAX, l], 0.0)
-            Y[0, l] = x0; Y[1, l] = x1; Y[2, l] = x2; Y[3, l] = x3; Y[4, l] = x4; Y[5, l] = x5
             Y[6, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g0 * F
             Y[7, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g1 * F
             Y[8, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g2 * F
