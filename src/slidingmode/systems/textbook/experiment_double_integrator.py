@@ -70,8 +70,9 @@ QUICK_RUNS = 20
 #: the realisations the Monte Carlo aims at (a note reports the time they would take)
 TARGET_RUNS = 10_000
 #: runs per batch of the Monte Carlo: full trajectories of 10 s at 1 kHz, about 0.4 MB a
-#: run and law, so a chunk's batches and measures stay well under 300 MB
-CHUNK = 64
+#: run and law, so a chunk's batches and measures stay well under 300 MB; two blocks of
+#: SIMD lanes, so the batch kernel keeps both cores of a small machine busy
+CHUNK = 128
 
 
 class _Setup:
