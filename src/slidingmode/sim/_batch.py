@@ -463,6 +463,8 @@ def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t
             raise ValueError("as lanes, every run's noise must share one sample time.")
     ns = cb.n_s
     XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns)
+    if VG[0, 0] <= 0.0 and not np.any(V):
+        V = np.zeros((1, 1, 0))                     # no measurement noise: skip it
     z0 = np.asarray(cb.z0, float).reshape(-1)
     Z0 = np.ascontiguousarray(np.repeat(z0[None, :], R, axis=0))
     use_rhs = pb.rhs is not None

@@ -95,16 +95,29 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
         RI = np.empty(L, dtype=np.int64)
         for l in range(L):
             RI[l] = min(r0 + l, R - 1)
-        X = np.empty((n, L)); XN = np.empty((n, L)); Y = np.zeros((p, L))
+        # x, y and u are rows of one buffer: the reducers run over it as one flat loop
+        XYU = np.zeros((nc, L))
+        X = XYU[:n]; Y = XYU[n:n + p]; U = XYU[n + p:]
+        XYUf = XYU.reshape(nc * L)
+        XN = np.empty((n, L))
         K1 = np.empty((n, L)); K2 = np.empty((n, L)); K3 = np.empty((n, L))
         K4 = np.empty((n, L)); XT = np.empty((n, L))
-        U = np.zeros((nu, L)); S = np.zeros((max(ns, 1), L)); Z = np.empty((max(nz, 1), L))
+        S = np.zeros((max(ns, 1), L)); Z = np.empty((max(nz, 1), L))
         YM = np.empty((nv, L)); VN = np.zeros((max(nv, 1), L)); WL = np.zeros((max(nw, 1), L))
+        YMf = YM.reshape(nv * L); VNf = VN.reshape(VN.size)
+        MSf = (X if measure_state else Y).reshape(nv * L)       # the measured rows
         nss = SS.shape[2]
         # recorded samples are staged lanes-innermost, then copied run by run, so each
         # copy writes a run's samples contiguously
         TB = np.empty((STAGE if dec > 0 else 0, n + p + nu + nss, L))
-        RB = np.zeros((nc, 3, L)); FIN = np.zeros((nc, L)); ACC = np.zeros(L)
+        RB = np.zeros((3, nc * L)); FIN = np.zeros(nc * L); ACC = np.zeros(L)
+        PKf = RB[0]; SQf = RB[1]; TAf = RB[2]
+        any_thr = False
+        THf = np.empty(nc * L)
+        for row in range(nc):
+            any_thr = any_thr or thr[row] < math.inf
+            for l in range(L):
+                THf[row * L + l] = thr[row]
         BADK = np.full(L, -1, dtype=np.int64)
         PB = np.empty((kp + 1, L)); CB = np.empty((kc + 1, L))
         for l in range(L):
@@ -151,6 +164,8 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                         g = VG[RI[l]]
                         for c in range(nv):
                             VN[c, l] = held_noise(g, j, nv, c)
+            elif V.shape[2] == 0:
+                pass                           # no measurement noise: VN stays zero
             elif v_one:
                 for c in range(nv):
                     vc = V[0, k, c]
@@ -160,14 +175,9 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                 for c in range(nv):
                     for l in range(L):
                         VN[c, l] = V[RI[l], k, c]
-            if measure_state:
-                for i in range(n):
-                    for l in range(L):
-                        YM[i, l] = X[i, l] + VN[i, l]
-            else:
-                for i in range(p):
-                    for l in range(L):
-                        YM[i, l] = Y[i, l] + VN[i, l]
+            # the measurement y_k (or x_k) plus v_k, as the single-run loop adds them
+            for e in range(nv * L):
+                YMf[e] = MSf[e] + VNf[e]
             control(t, pYM, pZ, pcp, pU, pS, L)
             if k == k_rec:
                 j = kk % STAGE
@@ -187,50 +197,32 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                         TB[j, n + p + nu + i, l] = S[i, l]
                 kk += 1
                 k_rec += dec
-            # streaming reducers of x, y, u (peak, sum of squares, time above), one loop
-            # per channel; a NaN or inf in the state or input of a lane makes its ACC NaN
+            # streaming reducers of x, y, u (peak, sum of squares, time above a set
+            # threshold) over the one buffer; a NaN or inf in the state or input of a lane
+            # makes its ACC NaN
+            for e in range(nc * L):
+                v = XYUf[e]
+                a = abs(v)
+                pk = PKf[e]
+                PKf[e] = a if a > pk else pk
+                SQf[e] += v * v
+            if any_thr:
+                for e in range(nc * L):
+                    TAf[e] += dt if abs(XYUf[e]) > THf[e] else 0.0
             for l in range(L):
                 ACC[l] = 0.0
-            for row in range(nc):
-                if row < n:
-                    M = X[row]
-                elif row < n + p:
-                    M = Y[row - n]
-                else:
-                    M = U[row - n - p]
-                if row < n or row >= n + p:   # a state or an input: checked for NaN
-                    for l in range(L):
-                        v = M[l]
-                        a = abs(v)
-                        pk = RB[row, 0, l]
-                        RB[row, 0, l] = a if a > pk else pk
-                        RB[row, 1, l] += v * v
-                        ACC[l] += v * 0.0
-                else:
-                    for l in range(L):
-                        v = M[l]
-                        a = abs(v)
-                        pk = RB[row, 0, l]
-                        RB[row, 0, l] = a if a > pk else pk
-                        RB[row, 1, l] += v * v
-                th = thr[row]
-                if th < math.inf:              # time above: only for a set threshold
-                    for l in range(L):
-                        RB[row, 2, l] += dt if abs(M[l]) > th else 0.0
+            for i in range(n):
+                for l in range(L):
+                    ACC[l] += X[i, l] * 0.0
+            for i in range(nu):
+                for l in range(L):
+                    ACC[l] += U[i, l] * 0.0
             nbad = 0
             for l in range(L):
                 nbad += ACC[l] != 0.0
-            last = k == N - 1 or nbad > 0
-            if last:
-                for row in range(nc):
-                    if row < n:
-                        M = X[row]
-                    elif row < n + p:
-                        M = Y[row - n]
-                    else:
-                        M = U[row - n - p]
-                    for l in range(L):
-                        FIN[row, l] = M[l]
+            if k == N - 1 or nbad > 0:
+                for e in range(nc * L):
+                    FIN[e] = XYUf[e]
             if nbad > 0:
                 for l in range(L):
                     if ACC[l] != 0.0:
@@ -281,7 +273,7 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
             r = r0 + l
             KBAD[r] = BADK[l]
             for c in range(nc):
-                RED[r, c, 0] = RB[c, 0, l]
-                RED[r, c, 1] = RB[c, 1, l]
-                RED[r, c, 2] = RB[c, 2, l]
-                RED[r, c, 3] = FIN[c, l]
+                RED[r, c, 0] = PKf[c * L + l]
+                RED[r, c, 1] = SQf[c * L + l]
+                RED[r, c, 2] = TAf[c * L + l]
+                RED[r, c, 3] = FIN[c * L + l]
