@@ -12,7 +12,8 @@ from slidingmode.validation import as_matrix
 from slidingmode.control._base import BlockControllerKernel, KernelController
 from slidingmode.control.kernels import (LINEAR_SWITCHING_BLOCK_STATE, LINEAR_SWITCHING_LAYOUT,
                                          linear_switching_block_cfunc,
-                                         linear_switching_cfunc, linear_switching_step)
+                                         linear_switching_cfunc, linear_switching_state_cfunc,
+                                         linear_switching_step)
 from slidingmode.jit import JIT_ENABLED
 from slidingmode.switching import SWITCH_CODES, check_order
 
@@ -92,7 +93,8 @@ class LinearSwitchingLaw(KernelController):
         z0 = np.zeros(2 * nx)
         if x0_hat is not None:
             z0[:nx] = np.asarray(x0_hat, float).reshape(nx)
-        super().__init__(core=linear_switching_step, step=linear_switching_cfunc,
+        step = linear_switching_cfunc if observer is not None else linear_switching_state_cfunc
+        super().__init__(core=linear_switching_step, step=step,
                          params=params, z0=z0, n_inputs=m, n_s=ns, n_measurements=ny, dt=dt,
                          layout=LINEAR_SWITCHING_LAYOUT)
 

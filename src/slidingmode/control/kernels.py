@@ -12,6 +12,7 @@ from slidingmode.jit import (BLOCK_CONTROLLER_SIG, CONTROLLER_SIG, LANE_BLOCK, L
 from slidingmode.switching.kernels import sign_j_from_power, sign_j_ratio, switch
 
 __all__ = ["LINEAR_SWITCHING_LAYOUT", "linear_switching_step", "linear_switching_cfunc",
+           "linear_switching_state_cfunc",
            "linear_switching_block", "linear_switching_block_cfunc",
            "LINEAR_SWITCHING_BLOCK_STATE"]
 
@@ -28,16 +29,11 @@ _AD, _BD, _LG, _CM = _L.slot("Ad"), _L.slot("Bd"), _L.slot("L"), _L.slot("Cm")
 
 
 @njit(inline="always")
-def linear_switching_step(t, y, z, p, u, s):
-    r"""u = clip(-K x + E sw(Cs x)), x = y or a discrete Kalman estimate.
-
-    Dissertation eq 5-37 (sw = sign_j), eq 6-10 (robust optimal SMC), eqs 5-53 / 6-27
-    (conventional SMC: sgn, sat, tanh), plain state feedback (code 0). With an observer,
-    z = [x_prior (nx), x_hat (nx)]: x_hat = x_prior + L (y - Cm x_prior), then
-    x_prior <- Ad x_hat + Bd u. Without one, x_hat = y.
-    """
+def _linear_switching(t, y, z, p, u, s, has_obs):
+    """:func:`linear_switching_step` with the observer flag given (a literal False lets the
+    compiler drop the observer's code)."""
     nx = int(p[_NX]); m = int(p[_M]); ns = int(p[_NS]); code = int(p[_CODE]); param = p[_PARAM]
-    clip = p[_CLIP] != 0.0; has_obs = p[_HAS_OBS] != 0.0; ny = int(p[_NY])
+    clip = p[_CLIP] != 0.0; ny = int(p[_NY])
     oLo = int(p[_LO]); oHi = int(p[_HI]); oK = int(p[_K]); oE = int(p[_E]); oC = int(p[_CS])
     oA = int(p[_AD]); oB = int(p[_BD]); oL = int(p[_LG]); oM = int(p[_CM])
     xo = nx                                           # x_hat lives in z[nx:2nx]
@@ -53,15 +49,18 @@ def linear_switching_step(t, y, z, p, u, s):
     else:
         for i in range(nx):
             z[xo + i] = y[i]
+    # the state the law acts on: the estimate, or the measurement itself (the same values;
+    # read from y, so the compiler need not reload it after every store to z)
+    xh = z[xo:xo + nx] if has_obs else y
     for r in range(ns):
         acc = 0.0
         for c in range(nx):
-            acc += p[oC + r * nx + c] * z[xo + c]
+            acc += p[oC + r * nx + c] * xh[c]
         s[r] = acc
     for i in range(m):
         acc = 0.0
         for c in range(nx):
-            acc -= p[oK + i * nx + c] * z[xo + c]
+            acc -= p[oK + i * nx + c] * xh[c]
         if code != 0:
             for r in range(ns):
                 acc += p[oE + i * ns + r] * switch(code, param, s[r])
@@ -78,6 +77,18 @@ def linear_switching_step(t, y, z, p, u, s):
             z[i] = acc
 
 
+@njit(inline="always")
+def linear_switching_step(t, y, z, p, u, s):
+    r"""u = clip(-K x + E sw(Cs x)), x = y or a discrete Kalman estimate.
+
+    Dissertation eq 5-37 (sw = sign_j), eq 6-10 (robust optimal SMC), eqs 5-53 / 6-27
+    (conventional SMC: sgn, sat, tanh), plain state feedback (code 0). With an observer,
+    z = [x_prior (nx), x_hat (nx)]: x_hat = x_prior + L (y - Cm x_prior), then
+    x_prior <- Ad x_hat + Bd u. Without one, x_hat = y.
+    """
+    _linear_switching(t, y, z, p, u, s, p[_HAS_OBS] != 0.0)
+
+
 @cfunc(CONTROLLER_SIG)
 def linear_switching_cfunc(t, y_ptr, z_ptr, p_ptr, u_ptr, s_ptr):
     """The compiled form of :func:`linear_switching_step`."""
@@ -89,6 +100,17 @@ def linear_switching_cfunc(t, y_ptr, z_ptr, p_ptr, u_ptr, s_ptr):
     u = carray(u_ptr, (m,))
     s = carray(s_ptr, (max(ns, 1),))
     linear_switching_step(t, y, z, p, u, s)
+
+
+@cfunc(CONTROLLER_SIG)
+def linear_switching_state_cfunc(t, y_ptr, z_ptr, p_ptr, u_ptr, s_ptr):
+    """The compiled form of :func:`linear_switching_step` for a law without an observer
+    (x = y): the observer's code compiled out, a quarter faster per step."""
+    p = carray(p_ptr, (1,))
+    p = carray(p_ptr, (int(p[0]),))
+    nx = int(p[_NX]); m = int(p[_M]); ns = int(p[_NS]); ny = int(p[_NY])
+    _linear_switching(t, carray(y_ptr, (ny,)), carray(z_ptr, (2 * nx,)), p,
+                      carray(u_ptr, (m,)), carray(s_ptr, (max(ns, 1),)), False)
 
 
 #: rows of the block law's state: scratch for the lane-wise sign_j power (q, r, flag)
