@@ -7,11 +7,12 @@ form gives (the same formula, vectorised over runs).
 """
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
-import scipy.ndimage
 
+from slidingmode.jit import njit
 from slidingmode.metrics._metrics import chattering_energy, total_variation
 
 __all__ = ["CHATTERING_MEASURES", "SMOOTH_SAMPLES", "first_crossing", "band_reaching_time",
@@ -120,10 +121,9 @@ def chattering_measures(t: Any, x: Any, t_from: Any) -> dict[str, Any]:
 
 
 def _chattering_batch(t: np.ndarray, x: np.ndarray, t_from: Any) -> dict[str, np.ndarray]:
-    """:func:`chattering_measures` of a batch (R, N, n): each run's window x[start_r:] is
-    shifted to the front and padded with its last sample, which is exactly the 'nearest'
-    extension the moving average of the single-run form applies, so every run gets the
-    numbers of its single-run form (up to the order of the sums)."""
+    """:func:`chattering_measures` of a batch (R, N, n), each run over its own window
+    x[start_r:], compiled (:func:`_window_measures`): every run gets the numbers of its
+    single-run form (up to the order of the sums)."""
     R, N, n = x.shape
     if N != t.size:
         raise ValueError(f"`x` must have {t.size} samples along axis 1 (one per time in `t`), "
@@ -134,32 +134,53 @@ def _chattering_batch(t: np.ndarray, x: np.ndarray, t_from: Any) -> dict[str, np
     if np.any(length < 2):
         r = int(np.argmax(length < 2))
         raise ValueError(f"fewer than two samples after t_from = {t_from[r]} (run {r}).")
-    dt = float(t[1] - t[0])
-    # row r's window is the first length[r] samples of the shifted row: sum segments only
-    seg = np.column_stack([np.arange(R) * N, np.arange(R) * N + length]).ravel()
-
-    def window_sum(v: np.ndarray) -> np.ndarray:
-        return np.add.reduceat(v.ravel(), seg)[::2]
-
-    span = t[-1] - t[start]
-    ks = np.minimum(SMOOTH_SAMPLES, length)
-    out = {}
+    out = np.empty((R, n, 3))
+    _window_measures(np.ascontiguousarray(x, dtype=float), start.astype(np.int64),
+                     float(t[1] - t[0]), np.ascontiguousarray(t[-1] - t[start]),
+                     SMOOTH_SAMPLES, out)
+    res = {}
     for i in range(n):
-        xs = np.empty((R, N))                                 # window first, then x[N-1]
-        for r in range(R):
-            xs[r, :length[r]] = x[r, start[r]:, i]
-            xs[r, length[r]:] = x[r, N - 1, i]
-        out[f"L2_x{i + 1}"] = np.sqrt(window_sum(xs * xs) * dt)
-        # the padding is constant, so its differences add nothing
-        out[f"TV_x{i + 1}"] = np.abs(np.diff(xs, axis=1)).sum(axis=1) / span
-        for k in np.unique(ks):                                # one k unless a window < 50
-            rows = np.flatnonzero(ks == k)
-            sub = xs if rows.size == R else xs[rows]
-            sub -= scipy.ndimage.uniform_filter1d(sub, size=int(k), axis=1, mode="nearest")
-            if rows.size < R:
-                xs[rows] = sub
-        out[f"L2hp_x{i + 1}"] = np.sqrt(window_sum(xs * xs) * dt)
-    return out
+        res[f"L2_x{i + 1}"] = out[:, i, 0]
+        res[f"TV_x{i + 1}"] = out[:, i, 2]
+        res[f"L2hp_x{i + 1}"] = out[:, i, 1]
+    return res
+
+
+@njit
+def _window_measures(x, start, dt, span, smooth, out):
+    """For run r and channel i of x (R, N, n), over the window x[start_r:, i]: out[r, i] =
+    (L2 norm, L2 norm less its moving average of min(smooth, window) samples, total
+    variation per second over `span[r]`). The moving average is scipy's
+    ``uniform_filter1d(mode='nearest')``, computed the same way (a running sum, the window
+    extended by its end samples), so it gives its numbers to the last bit."""
+    R, N, n = x.shape
+    for r in range(R):
+        s0 = start[r]
+        length = N - s0
+        k = min(smooth, length)
+        s1 = k // 2
+        for i in range(n):
+            sq = 0.0
+            tv = 0.0
+            for j in range(s0, N):
+                v = x[r, j, i]
+                sq += v * v
+                if j > s0:
+                    tv += abs(v - x[r, j - 1, i])
+            # the running sum over the extended window ext[m] = window[clip(m - s1)]
+            tmp = 0.0
+            for m in range(k):
+                tmp += x[r, s0 + min(max(m - s1, 0), length - 1), i]
+            d = x[r, s0, i] - tmp / k
+            hp = d * d
+            for ll in range(1, length):
+                tmp += x[r, s0 + min(max(ll + k - 1 - s1, 0), length - 1), i] \
+                    - x[r, s0 + min(max(ll - 1 - s1, 0), length - 1), i]
+                d = x[r, s0 + ll, i] - tmp / k
+                hp += d * d
+            out[r, i, 0] = math.sqrt(sq * dt)
+            out[r, i, 1] = math.sqrt(hp * dt)
+            out[r, i, 2] = tv / span[r]
 
 
 def percentile_band(values: Any, lo: float = 5.0, hi: float = 95.0) -> tuple[float, float, float]:
