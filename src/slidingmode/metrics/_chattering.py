@@ -66,9 +66,23 @@ def first_crossing(t: Any, s: Any) -> float | np.ndarray:
         s = s.reshape(-1)
         hit = np.flatnonzero(s * np.sign(s[0]) <= 0.0)
         return float(t[hit[0]]) if hit.size else float("nan")
-    s = _runs_by_time("s", s, t)
-    hit = s * np.sign(s[:, :1]) <= 0.0
-    return np.where(hit.any(axis=1), t[hit.argmax(axis=1)], np.nan)
+    s = np.ascontiguousarray(_runs_by_time("s", s, t))
+    out = np.empty(s.shape[0])
+    _first_crossings(t, s, out)
+    return out
+
+
+@njit
+def _first_crossings(t, s, out):
+    """Per run r, t at the first k with s[r, k] sgn(s[r, 0]) <= 0, nan if none (the test
+    of the single-run form, scanned until it first holds)."""
+    for r in range(s.shape[0]):
+        g = np.sign(s[r, 0])
+        out[r] = np.nan
+        for k in range(s.shape[1]):
+            if s[r, k] * g <= 0.0:
+                out[r] = t[k]
+                break
 
 
 def band_reaching_time(t: Any, s: Any, band: float) -> np.ndarray:
@@ -83,11 +97,23 @@ def band_reaching_time(t: Any, s: Any, band: float) -> np.ndarray:
     band : the half-width of the band.
     """
     t = _time(t)
-    s = _runs_by_time("s", s, t)
-    out = np.abs(s) > band
-    last = t.size - 1 - out[:, ::-1].argmax(axis=1)
-    after = t[np.minimum(last + 1, t.size - 1)]
-    return np.where(~out.any(axis=1), t[0], np.where(last == t.size - 1, np.nan, after))
+    s = np.ascontiguousarray(_runs_by_time("s", s, t))
+    out = np.empty(s.shape[0])
+    _band_reaching_times(t, s, float(band), out)
+    return out
+
+
+@njit
+def _band_reaching_times(t, s, band, out):
+    """Per run r, t just after the last sample with |s| > band: t[0] if there is none, nan
+    if it is the last sample (scanned from the end)."""
+    N = s.shape[1]
+    for r in range(s.shape[0]):
+        out[r] = t[0]
+        for k in range(N - 1, -1, -1):
+            if abs(s[r, k]) > band:
+                out[r] = np.nan if k == N - 1 else t[k + 1]
+                break
 
 
 def chattering_measures(t: Any, x: Any, t_from: Any) -> dict[str, Any]:
