@@ -36,8 +36,9 @@ RHS_SIG = types.void(types.float64, _dp, _dp, _dp, _dp, _dp)
 OUTPUT_SIG = types.void(types.float64, _dp, _dp, _dp, _dp)
 #: discrete plant step over one hold: (t, dt, x*, u*, w*, p*, x_next*) -> None
 STEP_SIG = types.void(types.float64, types.float64, _dp, _dp, _dp, _dp, _dp)
-#: block kernels over L lanes, arrays (channels, L) in C order, p* a (k, L) block whose
-#: column l is lane l's packed parameters: plant step over one hold
+#: block kernels over L = LANE_BLOCK lanes, arrays (channels, L) in C order, p* a
+#: (k + 1, L) block whose column l is lane l's packed parameters, then the block's shared
+#: flag (see :data:`LANE_BLOCK`): plant step over one hold
 #: (t, dt, X*, U*, W*, p*, XN*, L) -> None
 BLOCK_STEP_SIG = types.void(types.float64, types.float64, _dp, _dp, _dp, _dp, _dp, types.int64)
 #: block plant right-hand side, integrated by the simulator's RK4 over lanes:
@@ -52,7 +53,9 @@ carray = nb.carray
 
 #: lanes per block of the block kernels: the simulator always calls a block kernel with
 #: exactly this many lanes (it pads a batch's last block with copies of its last run), so a
-#: kernel may size its ``carray`` views with this constant. Constant extents let the
+#: kernel may size its ``carray`` views with this constant. After the k packed parameter
+#: rows, the parameter block has one more row, 1.0 in every lane when all lanes of the
+#: block have the same array fields (a kernel may then read them from lane 0). Constant extents let the
 #: compiler prove that the rows of a block do not overlap and vectorise the lane loop
 #: without runtime alias checks. 64 lanes: a multiple of every SIMD width, and a block's
 #: state stays in L1 cache.

@@ -56,9 +56,11 @@ class BlockPlantKernel:
     :func:`~slidingmode.sim.simulate_batch`): cfuncs on (channels, lanes) arrays, either
     ``step`` (signature :data:`~slidingmode.jit.BLOCK_STEP_SIG`: the plant advances one hold
     itself, e.g. the exact LTI step) or ``rhs`` (``BLOCK_RHS_SIG``: the simulator integrates
-    it by RK4 with the run's substeps), and ``output`` (``BLOCK_OUTPUT_SIG``). The
-    parameter pointer is a (k, lanes) block: column l is lane l's packed vector (``params``
-    packed by ``layout``, varied per run by name)."""
+    it by RK4 with the run's substeps), and ``output`` (``BLOCK_OUTPUT_SIG``), always called
+    with :data:`~slidingmode.jit.LANE_BLOCK` lanes. The parameter pointer is a
+    (k + 1, lanes) block: column l is lane l's packed vector (``params`` packed by
+    ``layout``, varied per run by name), then the block's shared flag (1.0 when every lane
+    has the same array fields)."""
 
     step: Any
     output: Any
