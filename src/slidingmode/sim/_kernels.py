@@ -151,7 +151,7 @@ def run_plant(step, cp, z, rhs, pstep, use_step, out, pp, x0, W, WG, V, VG, Rf, 
                 jv = j
                 for c in range(nv):
                     v[c] = held_noise(VG, j, nv, c)
-        else:
+        elif V.shape[1] > 0:                  # (no columns: no noise, v stays zero)
             for c in range(nv):
                 v[c] = V[k, c]
         if measure_state:

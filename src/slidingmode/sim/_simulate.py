@@ -224,13 +224,15 @@ def simulate(plant: Plant, controller: Controller, t_final: float, dt_control: f
         red = np.zeros((0, len(_kernels.REDUCER_COLUMNS)))     # full record, no reducers
         thr = np.full(n + p + m, np.inf)
         nv = V.shape[1]
+        # no measurement noise: the loop reads none (a zero array would cost page faults)
+        Vk = V if measurement_noise is not None else np.zeros((1, 0))
         array_mode = np.zeros(_kernels.NOISE_HEADER)
         fn, out, pp = pk
         use_step = method in ("exact", "discrete")
         rhs = compiled(_kernels.NO_RHS) if use_step else fn
         pstep = fn if use_step else compiled(_kernels.NO_STEP)
         k_bad = _kernels.run_plant(ck.step, ck.params, z, rhs, pstep, use_step, out, pp,
-                                   x_init, W, array_mode, V, array_mode, Rr, measure_state,
+                                   x_init, W, array_mode, Vk, array_mode, Rr, measure_state,
                                    nv, ns, m, p, float(t0), float(dt_control), N,
                                    1 if use_step else substeps, X, Y, U, S, 1, red, thr)
         backend_used = "numba"
