@@ -79,9 +79,9 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
     plant's) or ``cshared:`` (the law's), typically their array fields, so that a kernel can
     hold those in registers.
 
-    Every loop over lanes here has a constant trip count and touches one or two arrays, so
-    it vectorises; the sampling body is written out, not inlined from helpers (numba's
-    IR-level inlining of helpers this size defeats the vectoriser)."""
+    Every loop over lanes here has a constant trip count and touches few arrays, so it
+    vectorises; as in the single-run loop, the sampling body is written out rather than
+    inlined from helpers."""
     L = LANE_BLOCK
     R, n = X0.shape
     nv = n if measure_state else p
