@@ -122,45 +122,36 @@ def lti_zoh_output_cfunc(t, x_ptr, u_ptr, p_ptr, y_ptr):
                carray(y_ptr, (pp,)))
 
 
+@njit(inline="always")
+def affine_map_lanes(P, rows, o1, n1, V1, o2, n2, V2, o3, n3, V3, OUT):
+    """:func:`affine_map` for every lane of a block: OUT[i, l] = M1[i] V1[:, l] +
+    M2[i] V2[:, l] + M3[i] V3[:, l], lane l's matrices in column l of P, summed in the same
+    order (lanes innermost, so the loops vectorise)."""
+    L = OUT.shape[1]
+    for i in range(rows):
+        for l in range(L):
+            OUT[i, l] = 0.0
+        for o, nc, V in ((o1, n1, V1), (o2, n2, V2), (o3, n3, V3)):
+            for c in range(nc):
+                g = P[o + i * nc + c]
+                for l in range(L):
+                    OUT[i, l] += g[l] * V[c, l]
+
+
 @njit
 def lti_zoh_block_step(t, dt, X, U, W, P, XN):
     """x_{k+1} = Phi x_k + Gu u_k + Gw w_k for every lane (the exact ZOH step); P holds the
     packed parameters of each lane in its columns (k, L)."""
-    n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); q = int(P[_ZQ, 0]); L = X.shape[1]
-    oP = int(P[_ZPHI, 0]); oU = int(P[_ZGU, 0]); oW = int(P[_ZGW, 0])
-    for i in range(n):
-        for l in range(L):
-            XN[i, l] = 0.0
-        for c in range(n):
-            g = P[oP + i * n + c]
-            for l in range(L):
-                XN[i, l] += g[l] * X[c, l]
-        for c in range(m):
-            g = P[oU + i * m + c]
-            for l in range(L):
-                XN[i, l] += g[l] * U[c, l]
-        for c in range(q):
-            g = P[oW + i * q + c]
-            for l in range(L):
-                XN[i, l] += g[l] * W[c, l]
+    n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); q = int(P[_ZQ, 0])
+    affine_map_lanes(P, n, int(P[_ZPHI, 0]), n, X, int(P[_ZGU, 0]), m, U, int(P[_ZGW, 0]), q,
+                     W, XN)
 
 
 @njit
 def lti_block_output(t, X, U, P, Y):
     """y = C x + D u for every lane (P as in :func:`lti_zoh_block_step`)."""
-    n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); pp = int(P[_ZP, 0]); L = X.shape[1]
-    oC = int(P[_ZC, 0]); oD = int(P[_ZD, 0])
-    for r in range(pp):
-        for l in range(L):
-            Y[r, l] = 0.0
-        for c in range(n):
-            g = P[oC + r * n + c]
-            for l in range(L):
-                Y[r, l] += g[l] * X[c, l]
-        for c in range(m):
-            g = P[oD + r * m + c]
-            for l in range(L):
-                Y[r, l] += g[l] * U[c, l]
+    n = int(P[_ZN, 0]); m = int(P[_ZM, 0]); pp = int(P[_ZP, 0])
+    affine_map_lanes(P, pp, int(P[_ZC, 0]), n, X, int(P[_ZD, 0]), m, U, 0, 0, U, Y)
 
 
 @cfunc(BLOCK_STEP_SIG)

@@ -367,6 +367,8 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
                              measurement_noise, dec, thr, method, substeps, measure_state,
                              R, progress_bar, names, run_coords, t0, dt_control,
                              RF if nr else None)
+    if measurement_noise is None:
+        V = np.zeros((1, 1, 0))       # the compiled loops read no noise when it has no columns
 
     if parallel not in ("auto", "cores", "lanes"):
         raise ValueError(f"`parallel` must be 'auto', 'cores' or 'lanes', got {parallel!r}.")
@@ -463,8 +465,6 @@ def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t
             raise ValueError("as lanes, every run's noise must share one sample time.")
     ns = cb.n_s
     XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns)
-    if VG[0, 0] <= 0.0 and not np.any(V):
-        V = np.zeros((1, 1, 0))                     # no measurement noise: skip it
     z0 = np.asarray(cb.z0, float).reshape(-1)
     Z0 = np.ascontiguousarray(np.repeat(z0[None, :], R, axis=0))
     use_rhs = pb.rhs is not None

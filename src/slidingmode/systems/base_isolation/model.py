@@ -165,6 +165,25 @@ def _shared_acc(k, c, x0, x1, x2, x3, x4, x5, i):
 
 
 @njit(inline="always")
+def _matrices(P, oK, oC, oM):
+    """Lane 0's M^-1 K, M^-1 C (flat tuples) and first column of M^-1, for a block whose
+    lanes share them (held in registers)."""
+    return _matrix(P, oK), _matrix(P, oC), (P[oM, 0], P[oM + 3, 0], P[oM + 6, 0])
+
+
+@njit(inline="always")
+def _shared_lane(X, U, P, l, k, c, g):
+    """Lane l of a plain block with shared matrices: the damper force F and the floor
+    accelerations without the ground term (:func:`_floor_acc`'s operations and order)."""
+    x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
+    F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
+                      P[_V_MAX, l], 0.0)
+    return (F, _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g[0] * F,
+            _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g[1] * F,
+            _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g[2] * F)
+
+
+@njit(inline="always")
 def _lane_acc(P, oK, oC, X, l, i):
     """:func:`_shared_acc` with lane l's own matrices."""
     acc = 0.0
@@ -184,17 +203,13 @@ def plant_rhs_block(t, X, U, W, P, DX):
     oK = int(P[_MINVK, 0]); oC = int(P[_MINVC, 0]); oM = int(P[_MINV, 0])
     plain = _block_is_plain(P)
     if plain and _block_shared(P):
-        k = _matrix(P, oK); c = _matrix(P, oC)
-        g0 = P[oM, 0]; g1 = P[oM + 3, 0]; g2 = P[oM + 6, 0]
+        k, c, g = _matrices(P, oK, oC, oM)
         for l in range(LANE_BLOCK):
-            x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
-            F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
-                              P[_V_MAX, l], 0.0)
+            v0 = X[3, l]; v1 = X[4, l]; v2 = X[5, l]     # loaded before any store to DX
+            F, a0, a1, a2 = _shared_lane(X, U, P, l, k, c, g)
             w = W[0, l]
-            DX[0, l] = x3; DX[1, l] = x4; DX[2, l] = x5
-            DX[3, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g0 * F) - w
-            DX[4, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g1 * F) - w
-            DX[5, l] = (_shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g2 * F) - w
+            DX[0, l] = v0; DX[1, l] = v1; DX[2, l] = v2
+            DX[3, l] = a0 - w; DX[4, l] = a1 - w; DX[5, l] = a2 - w
         return
     for l in range(LANE_BLOCK):
         F = _block_force(X, U, P, l, plain)
@@ -209,19 +224,13 @@ def plant_output_block(t, X, U, P, Y):
     oK = int(P[_MINVK, 0]); oC = int(P[_MINVC, 0]); oM = int(P[_MINV, 0])
     plain = _block_is_plain(P)
     if plain and _block_shared(P):
-        k = _matrix(P, oK); c = _matrix(P, oC)
-        g0 = P[oM, 0]; g1 = P[oM + 3, 0]; g2 = P[oM + 6, 0]
+        k, c, g = _matrices(P, oK, oC, oM)
         for i in range(6):                   # copied in their own loops: stored in the
             for l in range(LANE_BLOCK):      # loop below, they keep it from vectorising
                 Y[i, l] = X[i, l]
         for l in range(LANE_BLOCK):
-            x0 = X[0, l]; x1 = X[1, l]; x2 = X[2, l]; x3 = X[3, l]; x4 = X[4, l]; x5 = X[5, l]
-            F = bingham_force(x3, U[0, l], P[_FC0, l], P[_FC1, l], P[_C0, l], P[_C1, l], 0.0,
-                              P[_V_MAX, l], 0.0)
-            Y[6, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 0) - g0 * F
-            Y[7, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 1) - g1 * F
-            Y[8, l] = _shared_acc(k, c, x0, x1, x2, x3, x4, x5, 2) - g2 * F
-            Y[9, l] = F
+            F, a0, a1, a2 = _shared_lane(X, U, P, l, k, c, g)
+            Y[6, l] = a0; Y[7, l] = a1; Y[8, l] = a2; Y[9, l] = F
         return
     for l in range(LANE_BLOCK):
         for i in range(6):
