@@ -18,7 +18,9 @@ Methods, each in the form a speed-minded user would write:
   reference for what the generic kernels cost.
 
 The methods are checked to agree (peaks and RMS) before any time is printed. Run:
-``make bench`` or ``.venv/bin/python benchmarks/bench_batch.py [--runs 1000] [--t-final 50]``.
+``make bench`` or ``.venv/bin/python benchmarks/bench_batch.py [--runs 1000] [--t-final 50]
+[--wide-vectors]`` (``--wide-vectors``: numba compiles for 512-bit vectors on an AVX-512 host,
+in a new process; see docs/architecture.md).
 """
 from __future__ import annotations
 
@@ -283,11 +285,34 @@ def run_batch(plant, law, xg, t_final, params, parallel):
     return (peaks, rms), b.reducers.nbytes
 
 
+def _rerun_wide(args) -> int:
+    """This benchmark again, in a process whose numba compiles for the host's features
+    without LLVM's preference for 256-bit vectors (its own on-disk cache, in a temporary
+    directory, so the default cache is left alone)."""
+    import os
+    import subprocess
+    import tempfile
+
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features().flatten() + ",-prefer-256-bit"
+    print(f"NUMBA_CPU_FEATURES={features}", flush=True)
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CPU_FEATURES": features, "NUMBA_CACHE_DIR": cache}
+        return subprocess.call([sys.executable, __file__, "--runs", str(args.runs),
+                                "--t-final", str(args.t_final)], env=env)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--t-final", type=float, default=50.0)
+    ap.add_argument("--wide-vectors", action="store_true",
+                    help="run in a new process with NUMBA_CPU_FEATURES = the host's features "
+                         "plus -prefer-256-bit (512-bit vectors on AVX-512 hosts)")
     args = ap.parse_args(argv)
+    if args.wide_vectors:
+        return _rerun_wide(args)
     plant, law, c = build()
     xg = ground_motion(args.t_final)
     R, T = args.runs, args.t_final

@@ -318,3 +318,27 @@ def test_lanes_name_the_run_that_diverged():
     with pytest.raises(FloatingPointError, match=r"run 3 became non-finite.*1 of 5 runs"):
         simulate_batch(plant, law, 200.0, 1e-2, x0=x0, controller_params={"K": gains},
                        parallel="lanes")
+
+
+@pytest.mark.parametrize("parallel", ["lanes", "cores", "python"])
+def test_trajectories_kept_are_the_loops_and_the_rest_none(parallel):
+    """A subset of trajectories: those kept hold the loop's samples (lanes and cores stage
+    them at their own offsets), the others are None; the reducers are unchanged."""
+    plant = LTIPlant(A, B, C, E=B, x0=[1.0, 0.0])
+    law = LinearSwitchingLaw([[4.0, 3.0]], [[0.5]], [[1.0, 1.0]], switching="tanh", param=5)
+    ref = simulate(plant, law, 0.7, 1e-3)
+    kw = {"backend": "python"} if parallel == "python" else {"parallel": parallel}
+    full = simulate_batch(plant, law, 0.7, 1e-3, runs=3, decimate=3, **kw)
+    for keep in (("u",), ("x", "s"), ("y", "u"), ()):
+        b = simulate_batch(plant, law, 0.7, 1e-3, runs=3, decimate=3, trajectories=keep, **kw)
+        for k in ("x", "y", "u", "s"):
+            a = getattr(b, k)
+            if k in keep:
+                np.testing.assert_array_equal(a[2], getattr(ref, k)[::3])
+            else:
+                assert a is None
+        np.testing.assert_array_equal(b.reducers, full.reducers)
+    with pytest.raises(ValueError, match="trajectories"):
+        simulate_batch(plant, law, 0.7, 1e-3, runs=3, decimate=3, trajectories="x", **kw)
+    with pytest.raises(ValueError, match="trajectories"):
+        simulate_batch(plant, law, 0.7, 1e-3, runs=3, decimate=3, trajectories=("z",), **kw)

@@ -292,6 +292,24 @@ def test_batch_chattering_measures_equal_the_single_run_ones():
     assert np.isfinite(fc).any() and np.isfinite(rb).any()
 
 
+def test_batch_pair_measures_need_the_output_y_equal_to_x1():
+    """The pair measures take y = x1 (eq 5-51) from the state trajectories; a batch whose
+    output is another signal is refused (checked on the reducers, y need not be kept)."""
+    from slidingmode.plants import LTIPlant
+    from slidingmode.sim import simulate_batch
+    from slidingmode.systems.textbook import batch_pair_measures
+    from slidingmode.systems.textbook import experiment_double_integrator as di
+    st = di.setup()
+    ok = simulate_batch(st.plant, st.opt, 1.0, 1e-3, runs=2, decimate=1,
+                        trajectories=("x", "u"))
+    m = batch_pair_measures(ok, ok, st.C1, band=0.1, dt=1e-3)
+    np.testing.assert_allclose(m["ratio_y"], 100.0)
+    x2 = LTIPlant(A2, B2, [[0.0, 1.0]], E=B2, x0=st.plant.x0)
+    bad = simulate_batch(x2, st.opt, 1.0, 1e-3, runs=2, decimate=1, trajectories=("x", "u"))
+    with pytest.raises(ValueError, match="y = x1"):
+        batch_pair_measures(ok, bad, st.C1, band=0.1, dt=1e-3)
+
+
 def _independent_loop(law, t_final=5.0, dt=1e-3):
     """The double integrator under a state-feedback law, written out here: exact ZOH step
     from the matrix exponential, one sample per dt (the library's loop is not used)."""

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from numba import prange
+
 from slidingmode.jit import njit
 from slidingmode.metrics._metrics import chattering_energy, total_variation
 
@@ -72,11 +74,11 @@ def first_crossing(t: Any, s: Any) -> float | np.ndarray:
     return out
 
 
-@njit
+@njit(parallel=True)
 def _first_crossings(t, s, out):
     """Per run r, t at the first k with s[r, k] sgn(s[r, 0]) <= 0, nan if none (the test
-    of the single-run form, scanned until it first holds)."""
-    for r in range(s.shape[0]):
+    of the single-run form, scanned until it first holds; runs over the cores)."""
+    for r in prange(s.shape[0]):
         g = np.sign(s[r, 0])
         out[r] = np.nan
         for k in range(s.shape[1]):
@@ -103,12 +105,12 @@ def band_reaching_time(t: Any, s: Any, band: float) -> np.ndarray:
     return out
 
 
-@njit
+@njit(parallel=True)
 def _band_reaching_times(t, s, band, out):
     """Per run r, t just after the last sample with |s| > band: t[0] if there is none, nan
-    if it is the last sample (scanned from the end)."""
+    if it is the last sample (scanned from the end; runs over the cores)."""
     N = s.shape[1]
-    for r in range(s.shape[0]):
+    for r in prange(s.shape[0]):
         out[r] = t[0]
         for k in range(N - 1, -1, -1):
             if abs(s[r, k]) > band:
@@ -172,15 +174,16 @@ def _chattering_batch(t: np.ndarray, x: np.ndarray, t_from: Any) -> dict[str, np
     return res
 
 
-@njit
+@njit(parallel=True)
 def _window_measures(x, start, dt, span, smooth, out):
     """For run r and channel i of x (R, N, n), over the window x[start_r:, i]: out[r, i] =
     (L2 norm, L2 norm less its moving average of min(smooth, window) samples, total
     variation per second over `span[r]`). The moving average is scipy's
     ``uniform_filter1d(mode='nearest')``, computed the same way (a running sum, the window
-    extended by its end samples), so it gives its numbers to the last bit."""
+    extended by its end samples), so it gives its numbers to the last bit. Runs are spread
+    over the cores (each run's sums in the same order)."""
     R, N, n = x.shape
-    for r in range(R):
+    for r in prange(R):
         s0 = start[r]
         length = N - s0
         k = min(smooth, length)

@@ -7,6 +7,10 @@ from typing import Any
 import numpy as np
 import scipy.signal
 
+from numba import prange
+
+from slidingmode.jit import njit
+
 __all__ = ["StepInfo", "step_info", "energy", "energy_ratio", "total_variation", "rms", "peak",
            "reduction_percent", "reaching_time", "chattering_energy", "psd",
            "psd_reduction_db", "log_decrement_damping", "decay_time"]
@@ -117,19 +121,52 @@ def energy_ratio(proposed: Any, reference: Any, dt: float) -> float:
     return 100.0 * energy(proposed, dt) / e_ref
 
 
-def total_variation(u: Any, t: Any = None, *, per_second: bool = True) -> float:
+def total_variation(u: Any, t: Any = None, *, per_second: bool = True) -> float | np.ndarray:
     """Total variation sum |u_{k+1} - u_k| (summed over channels), per second of record
-    when `per_second` (a chattering / smoothness measure)."""
+    when `per_second` (a chattering / smoothness measure).
+
+    `u` is one run, (N,) or (N, c), or a batch of runs along a leading axis, (R, N, c):
+    then an (R,) array of each run's value (compiled; each run's sum in four interleaved
+    partial sums, so it matches the single-run form up to the order of the sums)."""
     u = _series("u", u)
-    u2 = u.reshape(u.shape[0], -1)
-    tv = float(np.abs(np.diff(u2, axis=0)).sum())
+    if u.ndim == 3:
+        if u.shape[1] < 2:
+            raise ValueError(f"`u` must have at least two samples per run, got shape "
+                             f"{u.shape}.")
+        tv = np.empty(u.shape[0])
+        _total_variations(np.ascontiguousarray(u), tv)
+    else:
+        u2 = u.reshape(u.shape[0], -1)
+        tv = float(np.abs(np.diff(u2, axis=0)).sum())
     if not per_second:
         return tv
     if t is None:
         raise ValueError("`t` is needed for the total variation per second; pass `t`, or "
                          "per_second=False for the plain total variation.")
-    t = _dt(t, u.shape[0])
+    t = _dt(t, u.shape[-2] if u.ndim == 3 else u.shape[0])
     return tv / float(t[-1] - t[0])
+
+
+@njit(parallel=True)
+def _total_variations(u, out):
+    """out[r] = sum over channels i and samples k of |u[r, k+1, i] - u[r, k, i]|, in four
+    interleaved partial sums (independent additions: four times the speed of one chain);
+    runs over the cores."""
+    R, N, m = u.shape
+    for r in prange(R):
+        a0 = 0.0; a1 = 0.0; a2 = 0.0; a3 = 0.0
+        for i in range(m):
+            k = 1
+            while k + 3 < N:
+                a0 += abs(u[r, k, i] - u[r, k - 1, i])
+                a1 += abs(u[r, k + 1, i] - u[r, k, i])
+                a2 += abs(u[r, k + 2, i] - u[r, k + 1, i])
+                a3 += abs(u[r, k + 3, i] - u[r, k + 2, i])
+                k += 4
+            while k < N:
+                a0 += abs(u[r, k, i] - u[r, k - 1, i])
+                k += 1
+        out[r] = (a0 + a1) + (a2 + a3)
 
 
 def rms(x: Any) -> float:

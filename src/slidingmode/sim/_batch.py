@@ -3,7 +3,7 @@ noise, reduced in the loop (peaks, RMS, energies, time above a threshold, final 
 decimated trajectories) so thousands of long runs fit in memory."""
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -231,12 +231,18 @@ def _held_input(name: str, spec: Any, t: np.ndarray, width: int, R: int):
     return as_sampled(spec, t, width, name)[None, :, :].copy(), off
 
 
+#: the trajectories a batch can keep, in the order of the recorder's arrays
+_TRAJECTORIES = ("x", "y", "u", "s")
+
+
 def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_control: float, *,
                    runs: int | None = None, x0: Any = None,
                    plant_params: Mapping[str, Any] | None = None,
                    controller_params: Mapping[str, Any] | None = None,
                    disturbance: Any = None, measurement_noise: Any = None,
-                   decimate: int | None = None, threshold: Mapping[str, Any] | None = None,
+                   decimate: int | None = None,
+                   trajectories: Collection[str] = ("x", "y", "u", "s"),
+                   threshold: Mapping[str, Any] | None = None,
                    method: Literal["auto", "exact", "rk4", "discrete"] = "auto",
                    substeps: int = 1, measure: Literal["auto", "state", "output"] = "auto",
                    backend: Literal["auto", "numba", "python"] = "auto",
@@ -265,6 +271,9 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
         array, or generated in the loop by a :class:`BandLimitedNoise` (one seed per run).
     decimate : int, optional
         Keep every k-th sample of x, y, u, s (1: full trajectories; None: none, reducers only).
+    trajectories : collection of {'x', 'y', 'u', 's'}
+        Which trajectories `decimate` keeps (default all four); the others are None in the
+        result and cost no memory (the reducers still cover x, y and u).
     threshold : mapping 'x' / 'y' / 'u' -> (channels,) levels, optional
         For the time each |channel| spends above its level.
     reference : optional
@@ -300,6 +309,10 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
     if decimate is not None and (int(decimate) != decimate or decimate < 1):
         raise ValueError(f"`decimate` must be a positive integer or None, got {decimate!r}.")
     dec = 0 if decimate is None else int(decimate)
+    if isinstance(trajectories, str) or not set(trajectories) <= set(_TRAJECTORIES):
+        raise ValueError(f"`trajectories` must be a collection of {_TRAJECTORIES}, got "
+                         f"{trajectories!r}.")
+    kept = tuple(k for k in _TRAJECTORIES if k in set(trajectories))
     t = control_instants(t_final, dt_control, t0)
     N = t.size
     n, m, p, q = plant_sizes(plant, controller)
@@ -366,7 +379,7 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
         return _python_batch(plant, controller, t, X0, W, WG, V, VG, disturbance,
                              measurement_noise, dec, thr, method, substeps, measure_state,
                              R, progress_bar, names, run_coords, t0, dt_control,
-                             RF if nr else None)
+                             RF if nr else None, kept)
     if measurement_noise is None:
         V = np.zeros((1, 1, 0))       # the compiled loops read no noise when it has no columns
 
@@ -396,11 +409,11 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
         run_coords.update(pcoords)
         return _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t,
                             t0, dt_control, names, run_coords, method, R, n, p, m, q,
-                            int(substeps))
+                            int(substeps), kept)
 
     Z0 = np.ascontiguousarray(np.repeat(ck.z0[None, :].astype(float), R, axis=0))
     ns = ck.n_s
-    XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns)
+    XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns, kept)
     if isinstance(plant, LTIPlant):
         PP, pcoords = _lti_per_run(plant, plant_params, R, dt_control, method)
         run_coords.update(pcoords)
@@ -428,21 +441,24 @@ def simulate_batch(plant: Plant, controller: Controller, t_final: float, dt_cont
                                    thr, KBAD)
     return _batch_result(t, dec, XS, YS, US, SS, RED, dt_control, N, names, run_coords,
                          {"path": "cores", "method": method, "substeps": substeps,
-                          "measured": "state" if measure_state else "output"}, KBAD,
+                          "measured": "state" if measure_state else "output"}, kept, KBAD,
                          "{n_bad} of " + f"{R} runs diverged")
 
 
-def _recorder(R: int, N: int, dec: int, n: int, p: int, m: int, ns: int):
-    """The arrays the compiled batch loops fill: decimated trajectories (XS, YS, US, SS),
-    the reducers RED and the first non-finite step of each run KBAD (-1: none)."""
+def _recorder(R: int, N: int, dec: int, n: int, p: int, m: int, ns: int,
+              kept: tuple[str, ...]):
+    """The arrays the compiled batch loops fill: decimated trajectories (XS, YS, US, SS;
+    no channels for one not in `kept`), the reducers RED and the first non-finite step of
+    each run KBAD (-1: none)."""
     Nd = 0 if dec == 0 else (N + dec - 1) // dec
-    return (np.empty((R, Nd, n)), np.empty((R, Nd, p)), np.empty((R, Nd, m)),
-            np.empty((R, Nd, ns)), np.zeros((R, n + p + m, len(_kernels.REDUCER_COLUMNS))),
+    XS, YS, US, SS = (np.empty((R, Nd, w if k in kept else 0))
+                      for k, w in zip(_TRAJECTORIES, (n, p, m, ns)))
+    return (XS, YS, US, SS, np.zeros((R, n + p + m, len(_kernels.REDUCER_COLUMNS))),
             np.full(R, -1, dtype=np.int64))
 
 
-def _batch_result(t, dec, XS, YS, US, SS, RED, dt, N, names, run_coords, info, KBAD=None,
-                  why=""):
+def _batch_result(t, dec, XS, YS, US, SS, RED, dt, N, names, run_coords, info, kept,
+                  KBAD=None, why=""):
     """The BatchResult of a batch (trajectories only when decimated); FloatingPointError
     naming the first run that became non-finite (`why` says where it was run)."""
     if KBAD is not None:
@@ -452,19 +468,20 @@ def _batch_result(t, dec, XS, YS, US, SS, RED, dt, N, names, run_coords, info, K
             raise FloatingPointError(f"run {r} became non-finite at t = {t[KBAD[r]]:.6g} s "
                                      f"({why.format(n_bad=bad.size)}).")
     keep = dec > 0
-    return BatchResult(t=t[::dec] if keep else np.zeros(0), x=XS if keep else None,
-                       y=YS if keep else None, u=US if keep else None, s=SS if keep else None,
+    tr = {k: a if keep and k in kept else None
+          for k, a in zip(_TRAJECTORIES, (XS, YS, US, SS))}
+    return BatchResult(t=t[::dec] if keep else np.zeros(0), **tr,
                        reducers=RED, dt=float(dt), n_samples=N, run_coords=run_coords,
                        info=info, **names)
 
 
 def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t, t0, dt,
-                 names, run_coords, method, R, n, p, m, q, substeps):
+                 names, run_coords, method, R, n, p, m, q, substeps, kept):
     for G in (WG, VG):
         if np.unique(G[:, 0]).size > 1:
             raise ValueError("as lanes, every run's noise must share one sample time.")
     ns = cb.n_s
-    XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns)
+    XS, YS, US, SS, RED, KBAD = _recorder(R, N, dec, n, p, m, ns, kept)
     z0 = np.asarray(cb.z0, float).reshape(-1)
     Z0 = np.ascontiguousarray(np.repeat(z0[None, :], R, axis=0))
     use_rhs = pb.rhs is not None
@@ -481,7 +498,7 @@ def _lanes_batch(pb, cb, PP, CP, X0, W, WG, V, VG, measure_state, N, dec, thr, t
     return _batch_result(t, dec, XS, YS, US, SS, RED, dt, N, names, run_coords,
                          {"path": "lanes", "method": method, "substeps": substeps,
                           "lane_block": _lanes.LANE_BLOCK,
-                          "measured": "state" if measure_state else "output"}, KBAD,
+                          "measured": "state" if measure_state else "output"}, kept, KBAD,
                          "{n_bad} of " + f"{R} runs diverged (run as SIMD lanes)")
 
 
@@ -510,7 +527,8 @@ def _lti_per_run(plant: LTIPlant, plant_params, R, dt, method):
 
 
 def _python_batch(plant, controller, t, X0, W, WG, V, VG, disturbance, noise, dec, thr, method,
-                  substeps, measure_state, R, progress_bar, names, run_coords, t0, dt, RF=None):
+                  substeps, measure_state, R, progress_bar, names, run_coords, t0, dt, RF=None,
+                  kept=_TRAJECTORIES):
     """A loop of simulate() calls reduced in numpy: the reference the compiled path is
     tested against, and the path for plants or laws without kernels."""
     N = t.size
@@ -534,9 +552,11 @@ def _python_batch(plant, controller, t, X0, W, WG, V, VG, disturbance, noise, de
         red[r, :, 2] = (a > thr).sum(axis=0) * dt
         red[r, :, 3] = sig[-1]
         if keep:
-            XS.append(res.x[::dec]); YS.append(res.y[::dec]); US.append(res.u[::dec])
-            SS.append(res.s[::dec])
-    stacked = [np.stack(a) if keep else None for a in (XS, YS, US, SS)]
+            for lst, k, a in zip((XS, YS, US, SS), _TRAJECTORIES, (res.x, res.y, res.u, res.s)):
+                if k in kept:
+                    lst.append(a[::dec])
+    stacked = [np.stack(a) if keep and k in kept else None
+               for k, a in zip(_TRAJECTORIES, (XS, YS, US, SS))]
     return _batch_result(t, dec, *stacked, red, dt, N, names, run_coords,
                          {"path": "python", "method": method, "substeps": substeps,
-                          "measured": "state" if measure_state else "output"})
+                          "measured": "state" if measure_state else "output"}, kept)

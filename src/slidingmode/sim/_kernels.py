@@ -115,7 +115,8 @@ def run_plant(step, cp, z, rhs, pstep, use_step, out, pp, x0, W, WG, V, VG, Rf, 
     The held signals w_k (q channels) and v_k (nv channels) are rows of W / V, or, when
     the generator row WG / VG has a sample time, its band-limited white noise (drawn again
     only when the noise's sample index changes). Records x_k, y_k, u_k, s_k every `dec`-th
-    sample into X, Y, U, S (dec = 0: none) and the streaming reducers into `red` (none when
+    sample into X, Y, U, S (dec = 0: none; each array's width says how many channels it
+    keeps, 0 for a trajectory not kept) and the streaming reducers into `red` (none when
     it has no rows); returns k_bad, the first step with a non-finite state or input
     (recording stops there), or -1.
 
@@ -136,7 +137,8 @@ def run_plant(step, cp, z, rhs, pstep, use_step, out, pp, x0, W, WG, V, VG, Rf, 
     pxt = xt.ctypes; pk1 = k1.ctypes; pk2 = k2.ctypes; pk3 = k3.ctypes; pk4 = k4.ctypes
     pym = ym.ctypes; pz = z.ctypes; pc = cp.ctypes; ps = s.ctypes
     has_red = red.shape[0] > 0
-    nsr = S.shape[1]
+    # the recorded channels: a trajectory that is not kept has none (an (Nd, 0) array)
+    nxr = X.shape[1]; npr = Y.shape[1]; nur = U.shape[1]; nsr = S.shape[1]
     k_rec = 0 if dec > 0 else -1             # the next recorded step (-1: none)
     kk = 0
     jv = jw = NO_SAMPLE                       # the generators' current sample indices
@@ -169,11 +171,11 @@ def run_plant(step, cp, z, rhs, pstep, use_step, out, pp, x0, W, WG, V, VG, Rf, 
         for i in range(n):
             bad += x[i] * 0.0
         if k == k_rec:
-            for i in range(n):
+            for i in range(nxr):
                 X[kk, i] = x[i]
-            for r in range(p):
+            for r in range(npr):
                 Y[kk, r] = y[r]
-            for i in range(nu):
+            for i in range(nur):
                 U[kk, i] = u[i]
             for i in range(nsr):
                 S[kk, i] = s[i]

@@ -46,7 +46,8 @@ STAGE = 64
 
 @njit
 def _flush(TB, XS, YS, US, SS, r0, nl, kk0, count):
-    """Copy `count` staged samples (TB (STAGE, channels, lanes): x, y, u, s) to the
+    """Copy `count` staged samples (TB (STAGE, channels, lanes): the recorded channels of
+    x, y, u, s, each as wide as its trajectory array, 0 when it is not kept) to the
     trajectories of runs r0 .. r0 + nl - 1, samples kk0 .. kk0 + count - 1."""
     n = XS.shape[2]; p = YS.shape[2]; nu = US.shape[2]; nss = SS.shape[2]
     for l in range(nl):
@@ -106,10 +107,11 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
         YM = np.empty((nv, L)); VN = np.zeros((max(nv, 1), L)); WL = np.zeros((max(nw, 1), L))
         YMf = YM.reshape(nv * L); VNf = VN.reshape(VN.size)
         MSf = (X if measure_state else Y).reshape(nv * L)       # the measured rows
-        nss = SS.shape[2]
+        # the recorded channels: a trajectory that is not kept has none
+        nxr = XS.shape[2]; npr = YS.shape[2]; nur = US.shape[2]; nss = SS.shape[2]
         # recorded samples are staged lanes-innermost, then copied run by run, so each
         # copy writes a run's samples contiguously
-        TB = np.empty((STAGE if dec > 0 else 0, n + p + nu + nss, L))
+        TB = np.empty((STAGE if dec > 0 else 0, nxr + npr + nur + nss, L))
         RB = np.zeros((3, nc * L)); FIN = np.zeros(nc * L); ACC = np.zeros(L)
         PKf = RB[0]; SQf = RB[1]; TAf = RB[2]
         any_thr = False
@@ -183,18 +185,18 @@ def run_lanes(pstep, prhs, use_rhs, pout, control, PP, CP, pshared, cshared, nz,
                 j = kk % STAGE
                 if j == 0 and kk > 0:
                     _flush(TB, XS, YS, US, SS, r0, nl, kk - STAGE, STAGE)
-                for i in range(n):
+                for i in range(nxr):
                     for l in range(L):
                         TB[j, i, l] = X[i, l]
-                for i in range(p):
+                for i in range(npr):
                     for l in range(L):
-                        TB[j, n + i, l] = Y[i, l]
-                for i in range(nu):
+                        TB[j, nxr + i, l] = Y[i, l]
+                for i in range(nur):
                     for l in range(L):
-                        TB[j, n + p + i, l] = U[i, l]
+                        TB[j, nxr + npr + i, l] = U[i, l]
                 for i in range(nss):
                     for l in range(L):
-                        TB[j, n + p + nu + i, l] = S[i, l]
+                        TB[j, nxr + npr + nur + i, l] = S[i, l]
                 kk += 1
                 k_rec += dec
             # streaming reducers of x, y, u (peak, sum of squares, time above a set

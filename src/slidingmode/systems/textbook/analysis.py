@@ -79,7 +79,8 @@ def batch_loop_measures(b: Any, C1: np.ndarray, *, band: float, dt: float
 
     Parameters
     ----------
-    b : a :class:`~slidingmode.sim.BatchResult` with full trajectories (``decimate=1``):
+    b : a :class:`~slidingmode.sim.BatchResult` with full trajectories of x and u
+        (``decimate=1``):
         peak |u| and the L2 norms of u, y and x come from its reducers (sum of v^2 dt, so
         L2 = sqrt of it, dissertation eq 5-54); reaching, total variation of u and the late
         rms of S from the trajectories.
@@ -91,16 +92,16 @@ def batch_loop_measures(b: Any, C1: np.ndarray, *, band: float, dt: float
     if x is None or b.u is None or t.size != b.n_samples:
         raise ValueError("`b` must hold full trajectories (simulate_batch with decimate=1).")
     S = (x @ np.asarray(C1, float).T)[:, :, 0]
-    late = t >= t[-1] / 2
+    Sl = S[:, int(np.searchsorted(t, t[-1] / 2, side="left")):]      # t >= T / 2
     return {
         "reach": first_crossing(t, S),
         "reach_band": band_reaching_time(t, S, band),
         "peak_u": b.peak("u").max(axis=1),
         "L2_u": np.sqrt(b.energy("u").sum(axis=1)),
-        "TV_u": np.abs(np.diff(b.u, axis=1)).sum(axis=(1, 2)) / float(t[-1] - t[0]),
+        "TV_u": total_variation(b.u, t),
         "E_y": np.sqrt(b.energy("y").sum(axis=1)),
         "E_x": np.sqrt(b.energy("x").sum(axis=1)),
-        "S_rms_late": np.sqrt(np.mean(S[:, late] ** 2, axis=1)),
+        "S_rms_late": np.sqrt(np.einsum("ij,ij->i", Sl, Sl) / Sl.shape[1]),
     }
 
 
@@ -117,22 +118,26 @@ def _energy_until(total: np.ndarray, after: np.ndarray, v: np.ndarray, t: np.nda
 
 
 def batch_pair_measures(opt: Any, conv: Any, C1: np.ndarray, *, band: float, dt: float,
-                        opt_measures: dict | None = None) -> dict[str, np.ndarray]:
+                        opt_measures: dict | None = None,
+                        conv_measures: dict | None = None) -> dict[str, np.ndarray]:
     """:func:`pair_measures` of a batch of (optimal, conventional) pairs, as (R,) arrays:
     run r of `opt` against run r of `conv` (the same noise realisation).
 
     Parameters
     ----------
     opt, conv : the two :class:`~slidingmode.sim.BatchResult` (same runs and time grid, full
-        trajectories) of a loop whose output is y = x1 (eq 5-51): the norms over [0, t_c]
-        are the record's (reducers) less those over [t_c, T] (the L2 chattering measures).
+        trajectories of x and u; y need not be kept) of a loop whose output is y = x1
+        (eq 5-51): the norms over [0, t_c] are the record's (reducers) less those over
+        [t_c, T] (the L2 chattering measures).
     C1 : the surface S = C1 x.
     band, dt : passed to :func:`batch_loop_measures`.
-    opt_measures : the optimal batch's :func:`batch_loop_measures`, if already computed.
+    opt_measures, conv_measures : the two batches' :func:`batch_loop_measures`, if already
+        computed.
     """
     mo = batch_loop_measures(opt, C1, band=band, dt=dt) if opt_measures is None \
         else opt_measures
-    mc = batch_loop_measures(conv, C1, band=band, dt=dt)
+    mc = batch_loop_measures(conv, C1, band=band, dt=dt) if conv_measures is None \
+        else conv_measures
     t = opt.t
     t_end = float(t[-1])
     t_c = np.fmax(mo["reach"], mc["reach"])          # nan only if neither reaches
@@ -144,12 +149,14 @@ def batch_pair_measures(opt: Any, conv: Any, C1: np.ndarray, *, band: float, dt:
     def pre(b, m, c, key):                  # the L2 norm over [0, t_c] of y (key E_y) or x
         after = c["L2_x1"] if key == "E_y" else np.sqrt(sum(c[f"L2_x{i + 1}"] ** 2
                                                              for i in range(n)))
-        v = b.y if key == "E_y" else b.x
+        v = b.x[:, :, :1] if key == "E_y" else b.x                 # y = x1
         return _energy_until(m[key], after, v, t, t_c, dt)
 
-    if opt.y.shape[2] != 1 or not np.array_equal(opt.y[0, :, 0], opt.x[0, :, 0]):
-        raise ValueError("`opt` and `conv` must be runs of a loop with the output y = x1 "
-                         f"(eq 5-51); got {opt.y.shape[2]} outputs, not equal to x1.")
+    for b in (opt, conv):                   # y = x1: the same peaks and sums of squares
+        if len(b.output_names) != 1 or not np.array_equal(b.reducers[:, n, :2],
+                                                          b.reducers[:, 0, :2]):
+            raise ValueError("`opt` and `conv` must be runs of a loop with the output y = x1 "
+                             f"(eq 5-51); got {len(b.output_names)} outputs, not equal to x1.")
     with np.errstate(divide="ignore", invalid="ignore"):
         out = {"ratio_y": 100.0 * mo["E_y"] / mc["E_y"],
                "ratio_x": 100.0 * mo["E_x"] / mc["E_x"],

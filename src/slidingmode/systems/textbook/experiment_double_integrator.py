@@ -150,7 +150,8 @@ def _batch_pairs(st: _Setup, scen: dict, noise: Any, t_final: float) -> dict:
     """Every pair's measures over a batch of noise realisations (one batch per law):
     (scenario, switch) -> {key: (R,) array}, the keys of :func:`pair_measures`."""
     def batch(ctrl):
-        b = simulate_batch(st.plant, ctrl, t_final, DT, disturbance=noise, decimate=1)
+        b = simulate_batch(st.plant, ctrl, t_final, DT, disturbance=noise, decimate=1,
+                           trajectories=("x", "u"))         # y = x1; s is not needed
         return b, batch_loop_measures(b, st.C1, band=BAND, dt=DT)
 
     pairs, cache = {}, {}
@@ -161,7 +162,7 @@ def _batch_pairs(st: _Setup, scen: dict, noise: Any, t_final: float) -> dict:
         for sw, c in convs.items():
             bc, mc = batch(c)
             pairs[(name, sw)] = batch_pair_measures(bo, bc, st.C1, band=BAND, dt=DT,
-                                                    opt_measures=mo)
+                                                    opt_measures=mo, conv_measures=mc)
             del bc, mc
     return pairs
 
