@@ -9,10 +9,19 @@ in a debugger), :func:`cfunc` returns ``None`` (no compiled kernels exist) and
 Compiled controllers and plants are ``numba.cfunc`` objects with fixed C signatures, so
 the simulation kernels that take them as first-class functions can be cached on disk
 (``cache=True``): a second process does not pay the compile time again.
+
+numba checks a cached function only against its own source file, so a kernel whose callee
+in another file changed would be loaded stale (with the callee's old code compiled in).
+Here every cached kernel of this package is also stamped with a digest of all the
+package's kernel sources (:func:`kernel_sources_digest`), so any change to any of them
+recompiles them all.
 """
 from __future__ import annotations
 
+import functools
+import hashlib
 import os
+from pathlib import Path
 from collections.abc import Mapping
 from typing import Any
 
@@ -20,12 +29,63 @@ import numba as nb
 import numpy as np
 from numba import types
 
-__all__ = ["JIT_ENABLED", "JIT_OPTIONS", "CONTROLLER_SIG", "RHS_SIG", "OUTPUT_SIG", "STEP_SIG",
+__all__ = ["JIT_ENABLED", "JIT_OPTIONS", "kernel_sources_digest", "CONTROLLER_SIG", "RHS_SIG", "OUTPUT_SIG", "STEP_SIG",
            "BLOCK_STEP_SIG", "BLOCK_RHS_SIG", "BLOCK_OUTPUT_SIG", "BLOCK_CONTROLLER_SIG", "LANE_BLOCK",
            "carray", "njit", "cfunc", "compiled", "LazyCFunc", "Layout"]
 
 #: False when SLIDINGMODE_DISABLE_JIT=1 (everything then runs in Python)
 JIT_ENABLED = os.environ.get("SLIDINGMODE_DISABLE_JIT", "") not in ("1", "true", "yes")
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+@functools.lru_cache(maxsize=1)
+def kernel_sources_digest() -> str:
+    """SHA-256 over the package's kernel sources (every module that defines numba code),
+    computed once per process: part of the on-disk cache stamp of every kernel here."""
+    h = hashlib.sha256()
+    for f in sorted(_PACKAGE.rglob("*.py")):
+        text = f.read_bytes()
+        if b"njit" in text or b"cfunc" in text or b"prange" in text:
+            h.update(str(f.relative_to(_PACKAGE)).encode() + b"\0" + text)
+    return h.hexdigest()
+
+
+def _package_locator(base: type) -> type:
+    """numba's cache locator `base`, for this package's files only, with the kernel
+    sources' digest added to its source stamp."""
+    class PackageLocator(base):
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not str(Path(py_file).resolve()).startswith(str(_PACKAGE) + os.sep):
+                return None
+            return super().from_function(py_func, py_file)
+
+        def get_source_stamp(self):
+            return (super().get_source_stamp(), kernel_sources_digest())
+
+    PackageLocator.__name__ = PackageLocator.__qualname__ = f"Slidingmode{base.__name__}"
+    return PackageLocator
+
+
+def _register_cache_locators() -> None:
+    """Put the package's locators first in numba's list (before numba's own, which still
+    serve every other function), in numba's order: NUMBA_CACHE_DIR, the tree's
+    __pycache__, the user-wide cache."""
+    from numba.core import caching
+
+    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
+    bases = [getattr(caching, n, None) or getattr(caching, "_" + n, None)
+             for n in ("UserProvidedCacheLocator", "InTreeCacheLocator",
+                       "UserWideCacheLocator")]
+    if impl is None or None in bases or any(getattr(c, "__name__", "").startswith(
+            "Slidingmode") for c in impl._locator_classes):
+        return
+    impl._locator_classes[:0] = [_package_locator(b) for b in bases]
+
+
+if JIT_ENABLED:
+    _register_cache_locators()
 
 _dp = types.CPointer(types.float64)
 #: controller step: (t, y*, z*, p*, u*, s*) -> None; z is the controller's state, updated
