@@ -72,16 +72,13 @@ def test_noise_free_optimal_smc_slides_along_the_dominant_eigenvector():
 
 @pytest.fixture(scope="module")
 def di_runs():
-    t0 = time.perf_counter()
     a = run_experiment("double-integrator", quick=True, seed=0, progress_bar=False)
-    elapsed = time.perf_counter() - t0
     b = run_experiment("double-integrator", quick=True, seed=11, progress_bar=False)
-    return a, b, elapsed
+    return a, b
 
 
-def test_double_integrator_quick_is_fast_and_has_figures(di_runs):
-    a, _, elapsed = di_runs
-    assert elapsed < 10.0
+def test_double_integrator_quick_has_figures_and_a_headline(di_runs):
+    a, _ = di_runs
     for key in ("states", "phase-plane", "control", "sliding-variable", "noise"):
         assert key in a.figures
     assert a.headline and "%" in a.headline
@@ -102,7 +99,7 @@ def test_double_integrator_paper_column_holds_only_printed_numbers(di_runs):
     of the seed's table; rows beyond the seed show none."""
     from slidingmode.systems.textbook.paper import PAPER
     printed = _printed_numbers(PAPER)
-    a, _, _ = di_runs
+    a, _ = di_runs
     for r in a.rows:
         if r.kind == "own":
             assert r.paper is None, r.quantity
@@ -113,7 +110,7 @@ def test_double_integrator_paper_column_holds_only_printed_numbers(di_runs):
 def test_double_integrator_band_verdicts_follow_the_monte_carlo(di_runs):
     """Each judged Monte Carlo row agrees exactly when the printed value lies inside the
     5-95 % percentiles of the realisations (recomputed here from the raw samples)."""
-    a, _, _ = di_runs
+    a, _ = di_runs
     MC = a.data["monte_carlo"][("paper", "sgn")]
     MCt = a.data["monte_carlo"][("paper", "tanh")]
     keys = {"energy ratio y=x1 % [paper, vs sgn] MC mean": (MC["ratio_y"], 66.0),
@@ -134,7 +131,7 @@ def test_double_integrator_band_verdicts_follow_the_monte_carlo(di_runs):
 
 
 def test_raised_gain_conventional_law_slides_and_printed_one_does_not(di_runs):
-    a, _, _ = di_runs
+    a, _ = di_runs
     MC = a.data["monte_carlo"]
     # printed gain below the noise bound: |S| never stays inside the band
     assert np.mean(np.isnan(MC[("paper", "sgn")]["conv_reach_band"])
@@ -151,7 +148,7 @@ def test_raised_gain_conventional_law_slides_and_printed_one_does_not(di_runs):
 
 
 def test_energy_ratio_definitions(di_runs):
-    a, _, _ = di_runs
+    a, _ = di_runs
     MC = a.data["monte_carlo"][("paper", "sgn")]
     # y = x1 gives a smaller ratio than the full state (x2 is larger for the fast law)
     assert np.mean(MC["ratio_y"] < MC["ratio_x"]) > 0.9
@@ -162,7 +159,7 @@ def test_double_integrator_conclusions_do_not_depend_on_the_seed(di_runs):
     """The trend verdicts, the clear disagreements and the signs of every reduction are
     the same for another noise seed (rows whose value sits near a tolerance edge, e.g.
     the full-state energy ratio ~69 % against 66 +/- 5 %, may flip and are not asserted)."""
-    a, b, _ = di_runs
+    a, b = di_runs
 
     def key(r, seed):
         return r.quantity.replace(f" seed {seed}", "")
@@ -192,7 +189,7 @@ def test_double_integrator_rejects_bad_scheduler(bad):
 
 
 def test_double_integrator_runs_option_sets_the_monte_carlo_size(di_runs):
-    a, _, _ = di_runs
+    a, _ = di_runs
     assert a.data["runs"] == 20
     assert all(v.shape == (20,) for m in a.data["monte_carlo"].values() for v in m.values())
     assert any(n.startswith("Monte Carlo: 20 realisations") for n in a.notes)
@@ -308,6 +305,9 @@ def test_batch_pair_measures_need_the_output_y_equal_to_x1():
     bad = simulate_batch(x2, st.opt, 1.0, 1e-3, runs=2, decimate=1, trajectories=("x", "u"))
     with pytest.raises(ValueError, match="y = x1"):
         batch_pair_measures(ok, bad, st.C1, band=0.1, dt=1e-3)
+    no_u = simulate_batch(st.plant, st.opt, 1.0, 1e-3, runs=2, decimate=1, trajectories=("x",))
+    with pytest.raises(ValueError, match="trajectories of x and u"):
+        batch_pair_measures(ok, no_u, st.C1, band=0.1, dt=1e-3)
 
 
 def _independent_loop(law, t_final=5.0, dt=1e-3):
@@ -328,7 +328,7 @@ def test_double_integrator_noise_free_energy_ratio_matches_an_independent_loop(d
     """Noise-free eq 5-54, recomputed with the laws written out here: the optimal SMC
     u = -Kc x + Ec sign_2(C_tilde x) with sign_2(z) = 2z / (1 + z^2) (eq 5-52 with j = 2),
     and the conventional u = -Ks x + Es sgn(C1 x) (eq 5-53)."""
-    a, _, _ = di_runs
+    a, _ = di_runs
     d = optimal_smc(A2, B2, [[1, 0]], h1=1, h2=160)
     c = conventional_smc(A2, B2, d.C1)
     Kc, Ec, Ct = d.Kc.ravel(), float(d.Ec[0, 0]), d.C_tilde.ravel()

@@ -21,17 +21,18 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
-from pathlib import Path
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numba as nb
 import numpy as np
 from numba import types
 
-__all__ = ["JIT_ENABLED", "JIT_OPTIONS", "kernel_sources_digest", "CONTROLLER_SIG", "RHS_SIG", "OUTPUT_SIG", "STEP_SIG",
-           "BLOCK_STEP_SIG", "BLOCK_RHS_SIG", "BLOCK_OUTPUT_SIG", "BLOCK_CONTROLLER_SIG", "LANE_BLOCK",
-           "carray", "njit", "cfunc", "compiled", "LazyCFunc", "Layout"]
+__all__ = ["JIT_ENABLED", "JIT_OPTIONS", "kernel_sources_digest", "CONTROLLER_SIG", "RHS_SIG",
+           "OUTPUT_SIG", "STEP_SIG", "BLOCK_STEP_SIG", "BLOCK_RHS_SIG", "BLOCK_OUTPUT_SIG",
+           "BLOCK_CONTROLLER_SIG", "LANE_BLOCK", "carray", "njit", "cfunc", "compiled",
+           "LazyCFunc", "Layout"]
 
 #: False when SLIDINGMODE_DISABLE_JIT=1 (everything then runs in Python)
 JIT_ENABLED = os.environ.get("SLIDINGMODE_DISABLE_JIT", "") not in ("1", "true", "yes")
@@ -71,7 +72,9 @@ def _package_locator(base: type) -> type:
 def _register_cache_locators() -> None:
     """Put the package's locators first in numba's list (before numba's own, which still
     serve every other function), in numba's order: NUMBA_CACHE_DIR, the tree's
-    __pycache__, the user-wide cache."""
+    __pycache__, the user-wide cache. numba has no public hook for this, so the list is
+    its cache implementation's class attribute; if a numba version names these otherwise,
+    nothing is registered and numba's own stamps apply."""
     from numba.core import caching
 
     impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)

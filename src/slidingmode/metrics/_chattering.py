@@ -11,7 +11,6 @@ import math
 from typing import Any
 
 import numpy as np
-
 from numba import prange
 
 from slidingmode.jit import njit

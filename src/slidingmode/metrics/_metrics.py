@@ -6,7 +6,6 @@ from typing import Any
 
 import numpy as np
 import scipy.signal
-
 from numba import prange
 
 from slidingmode.jit import njit

@@ -80,17 +80,17 @@ def batch_loop_measures(b: Any, C1: np.ndarray, *, band: float, dt: float
     Parameters
     ----------
     b : a :class:`~slidingmode.sim.BatchResult` with full trajectories of x and u
-        (``decimate=1``):
-        peak |u| and the L2 norms of u, y and x come from its reducers (sum of v^2 dt, so
-        L2 = sqrt of it, dissertation eq 5-54); reaching, total variation of u and the late
-        rms of S from the trajectories.
+        (``decimate=1``): peak |u| and the L2 norms of u, y and x come from its reducers
+        (sum of v^2 dt, so L2 = sqrt of it, dissertation eq 5-54); reaching, total
+        variation of u and the late rms of S from the trajectories.
     C1 : the surface S = C1 x (one row).
     band : the band of the reaching time ``reach_band``.
     dt : the sample time of the records.
     """
     t, x = b.t, b.x
     if x is None or b.u is None or t.size != b.n_samples:
-        raise ValueError("`b` must hold full trajectories (simulate_batch with decimate=1).")
+        raise ValueError("`b` must hold full trajectories of x and u (simulate_batch with "
+                         "decimate=1 and 'x', 'u' among its trajectories).")
     S = (x @ np.asarray(C1, float).T)[:, :, 0]
     Sl = S[:, int(np.searchsorted(t, t[-1] / 2, side="left")):]      # t >= T / 2
     return {
