@@ -40,8 +40,9 @@ def test_total_variation_and_chattering():
 
 
 def test_total_variation_of_a_batch_is_each_runs():
-    """A batch (R, N, c) gives every run the single-run value (the batch sums in four
-    partial sums: equal to round-off), for lengths that leave 0..3 samples over."""
+    """A batch (R, N, c) gives every run its single-run value, and both the numpy sum of
+    |diff| to round-off (the compiled sum runs in four partial sums), for lengths that leave
+    0..3 samples over."""
     rng = np.random.default_rng(4)
     for N in (2, 5, 6, 7, 8, 1001):
         u = rng.normal(size=(3, N, 2))
@@ -49,12 +50,15 @@ def test_total_variation_of_a_batch_is_each_runs():
         tv = total_variation(u, tt)
         assert tv.shape == (3,)
         for r in range(3):
-            assert tv[r] == pytest.approx(total_variation(u[r], tt), rel=1e-13)
+            assert tv[r] == total_variation(u[r], tt)
+            assert total_variation(u[r, :, 0], per_second=False) == pytest.approx(
+                np.abs(np.diff(u[r, :, 0])).sum(), rel=1e-13)
         np.testing.assert_allclose(total_variation(u, per_second=False),
                                    [np.abs(np.diff(u[r], axis=0)).sum() for r in range(3)],
                                    rtol=1e-13)
-    with pytest.raises(ValueError, match="two samples"):
-        total_variation(np.zeros((2, 1, 1)), per_second=False)
+    for short in (np.zeros((2, 1, 1)), np.zeros(1)):
+        with pytest.raises(ValueError, match="two samples"):
+            total_variation(short, per_second=False)
     with pytest.raises(ValueError, match="NaN"):
         total_variation(np.full((2, 3, 1), np.nan), per_second=False)
 

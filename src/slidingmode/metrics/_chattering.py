@@ -14,7 +14,7 @@ import numpy as np
 from numba import prange
 
 from slidingmode.jit import njit
-from slidingmode.metrics._metrics import chattering_energy, total_variation
+from slidingmode.metrics._metrics import chattering_energy, total_variation, total_variations
 
 __all__ = ["CHATTERING_MEASURES", "SMOOTH_SAMPLES", "first_crossing", "band_reaching_time",
            "chattering_measures", "percentile_band"]
@@ -161,23 +161,25 @@ def _chattering_batch(t: np.ndarray, x: np.ndarray, t_from: Any) -> dict[str, np
     if np.any(length < 2):
         r = int(np.argmax(length < 2))
         raise ValueError(f"fewer than two samples after t_from = {t_from[r]} (run {r}).")
-    out = np.empty((R, n, 3))
-    _window_measures(np.ascontiguousarray(x, dtype=float), start.astype(np.int64),
-                     float(t[1] - t[0]), np.ascontiguousarray(t[-1] - t[start]),
-                     SMOOTH_SAMPLES, out)
+    x = np.ascontiguousarray(x, dtype=float)
+    start = start.astype(np.int64)
+    out = np.empty((R, n, 2))
+    _window_measures(x, start, float(t[1] - t[0]), SMOOTH_SAMPLES, out)
+    tv = np.empty((R, n))
+    total_variations(x, start, tv)
+    span = t[-1] - t[start]
     res = {}
     for i in range(n):
         res[f"L2_x{i + 1}"] = out[:, i, 0]
-        res[f"TV_x{i + 1}"] = out[:, i, 2]
+        res[f"TV_x{i + 1}"] = tv[:, i] / span
         res[f"L2hp_x{i + 1}"] = out[:, i, 1]
     return res
 
 
 @njit(parallel=True)
-def _window_measures(x, start, dt, span, smooth, out):
+def _window_measures(x, start, dt, smooth, out):
     """For run r and channel i of x (R, N, n), over the window x[start_r:, i]: out[r, i] =
-    (L2 norm, L2 norm less its moving average of min(smooth, window) samples, total
-    variation per second over `span[r]`). The moving average is scipy's
+    (L2 norm, L2 norm less its moving average of min(smooth, window) samples). The moving average is scipy's
     ``uniform_filter1d(mode='nearest')``, computed the same way (a running sum, the window
     extended by its end samples), so it gives its numbers to the last bit. Runs are spread
     over the cores (each run's sums in the same order)."""
@@ -189,12 +191,9 @@ def _window_measures(x, start, dt, span, smooth, out):
         s1 = k // 2
         for i in range(n):
             sq = 0.0
-            tv = 0.0
             for j in range(s0, N):
                 v = x[r, j, i]
                 sq += v * v
-                if j > s0:
-                    tv += abs(v - x[r, j - 1, i])
             # the running sum over the extended window ext[m] = window[clip(m - s1)]
             tmp = 0.0
             for m in range(k):
@@ -208,7 +207,6 @@ def _window_measures(x, start, dt, span, smooth, out):
                 hp += d * d
             out[r, i, 0] = math.sqrt(sq * dt)
             out[r, i, 1] = math.sqrt(hp * dt)
-            out[r, i, 2] = tv / span[r]
 
 
 def percentile_band(values: Any, lo: float = 5.0, hi: float = 95.0) -> tuple[float, float, float]:

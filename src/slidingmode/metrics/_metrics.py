@@ -125,37 +125,38 @@ def total_variation(u: Any, t: Any = None, *, per_second: bool = True) -> float 
     when `per_second` (a chattering / smoothness measure).
 
     `u` is one run, (N,) or (N, c), or a batch of runs along a leading axis, (R, N, c):
-    then an (R,) array of each run's value (compiled; each run's sum in four interleaved
-    partial sums, so it matches the single-run form up to the order of the sums)."""
+    then an (R,) array of each run's value. Both go through one compiled sum
+    (:func:`total_variations`)."""
     u = _series("u", u)
-    if u.ndim == 3:
-        if u.shape[1] < 2:
-            raise ValueError(f"`u` must have at least two samples per run, got shape "
-                             f"{u.shape}.")
-        tv = np.empty(u.shape[0])
-        _total_variations(np.ascontiguousarray(u), tv)
-    else:
-        u2 = u.reshape(u.shape[0], -1)
-        tv = float(np.abs(np.diff(u2, axis=0)).sum())
+    batch = u.ndim == 3
+    runs = np.ascontiguousarray(u if batch else u.reshape(1, u.shape[0], -1))
+    if runs.shape[1] < 2:
+        raise ValueError(f"`u` must have at least two samples per run, got shape {u.shape}.")
+    per_channel = np.empty((runs.shape[0], runs.shape[2]))
+    total_variations(runs, np.zeros(runs.shape[0], dtype=np.int64), per_channel)
+    out = per_channel.sum(axis=1)
+    tv = out if batch else float(out[0])
     if not per_second:
         return tv
     if t is None:
         raise ValueError("`t` is needed for the total variation per second; pass `t`, or "
                          "per_second=False for the plain total variation.")
-    t = _dt(t, u.shape[-2] if u.ndim == 3 else u.shape[0])
+    t = _dt(t, runs.shape[1])
     return tv / float(t[-1] - t[0])
 
 
 @njit(parallel=True)
-def _total_variations(u, out):
-    """out[r] = sum over channels i and samples k of |u[r, k+1, i] - u[r, k, i]|, in four
+def total_variations(u, start, out):
+    """The compiled total variation: out[r, i] = sum over k > start[r] of
+    |u[r, k, i] - u[r, k-1, i]| for runs r and channels i of u (R, N, c), in four
     interleaved partial sums (independent additions: four times the speed of one chain);
-    runs over the cores."""
+    runs over the cores. :func:`total_variation` and the batch chattering measures (each
+    run's window from its own start) both call it."""
     R, N, m = u.shape
     for r in prange(R):
-        a0 = 0.0; a1 = 0.0; a2 = 0.0; a3 = 0.0
         for i in range(m):
-            k = 1
+            a0 = 0.0; a1 = 0.0; a2 = 0.0; a3 = 0.0
+            k = start[r] + 1
             while k + 3 < N:
                 a0 += abs(u[r, k, i] - u[r, k - 1, i])
                 a1 += abs(u[r, k + 1, i] - u[r, k, i])
@@ -165,7 +166,7 @@ def _total_variations(u, out):
             while k < N:
                 a0 += abs(u[r, k, i] - u[r, k - 1, i])
                 k += 1
-        out[r] = (a0 + a1) + (a2 + a3)
+            out[r, i] = (a0 + a1) + (a2 + a3)
 
 
 def rms(x: Any) -> float:

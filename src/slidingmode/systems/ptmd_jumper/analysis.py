@@ -138,7 +138,7 @@ def release_damping_batch(structure: MDOFStructure, devices: Sequence[PTMD], *,
     x0 = np.concatenate([first_mode_release(structure, amplitude, node), np.zeros(n + 2)])
     b = simulate_batch(plant, StateFeedback(np.zeros((1, 2 * n + 2))), t_end, dt, runs=R,
                        x0=x0, plant_params=varying or None, decimate=every,
-                       method="discrete", measure="state")
+                       trajectories=("x",), method="discrete", measure="state")
     for r in range(R):
         stroke[r] = np.abs(b.x[r, :, 2 * n]).max()
         try:
