@@ -179,10 +179,10 @@ def _chattering_batch(t: np.ndarray, x: np.ndarray, t_from: Any) -> dict[str, np
 @njit(parallel=True)
 def _window_measures(x, start, dt, smooth, out):
     """For run r and channel i of x (R, N, n), over the window x[start_r:, i]: out[r, i] =
-    (L2 norm, L2 norm less its moving average of min(smooth, window) samples). The moving average is scipy's
-    ``uniform_filter1d(mode='nearest')``, computed the same way (a running sum, the window
-    extended by its end samples), so it gives its numbers to the last bit. Runs are spread
-    over the cores (each run's sums in the same order)."""
+    (L2 norm, L2 norm less its moving average of min(smooth, window) samples). The moving
+    average is scipy's ``uniform_filter1d(mode='nearest')``, computed the same way (a
+    running sum, the window extended by its end samples), so it gives its numbers to the
+    last bit. Runs are spread over the cores (each run's sums in the same order)."""
     R, N, n = x.shape
     for r in prange(R):
         s0 = start[r]
