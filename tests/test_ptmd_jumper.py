@@ -237,11 +237,11 @@ def test_analogue_force_uses_continuous_sign_and_damps():
 # ------------------------------------------------------------------ experiments
 @pytest.fixture(scope="module")
 def quick_run():
-    return run_experiment("ptmd-jumper", quick=True), None
+    return run_experiment("ptmd-jumper", quick=True)
 
 
 def test_ptmd_jumper_quick(quick_run):
-    res, _ = quick_run
+    res = quick_run
     z = res.data
     for d in ("out_of_plane", "in_plane"):
         assert z[d]["none"] == pytest.approx(0.0025, rel=0.02)
@@ -257,7 +257,7 @@ def test_ptmd_jumper_quick(quick_run):
 
 def test_ptmd_jumper_calibrates_horizontal_and_predicts_vertical(quick_run):
     from slidingmode.systems.ptmd_jumper.experiment import PAPER, REL_TOL_PTMD
-    res, _ = quick_run
+    res = quick_run
     rows = {r.quantity: r for r in res.rows}
     h = rows["zeta horizontal (out-of-plane), PTMD model [%]"]
     v = rows["zeta vertical (in-plane), PTMD model [%]"]
@@ -276,7 +276,7 @@ def test_ptmd_jumper_calibrates_horizontal_and_predicts_vertical(quick_run):
 
 
 def test_ptmd_jumper_rows_have_kinds_and_seed_only_paper_columns(quick_run):
-    res, _ = quick_run
+    res = quick_run
     kinds = {r.kind for r in res.rows}
     assert kinds <= {"seed", "own"} and "own" in kinds
     for r in res.rows:
